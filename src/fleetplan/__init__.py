@@ -1,0 +1,46 @@
+"""fleetplan: collision-free paths and time-optimal trajectories for fleets of vehicles.
+
+After A. K. Pamosoaji and K.-S. Hong, "Collision-Free Path and Trajectory Planning Algorithm for
+Multiple-Vehicle Systems", IEEE RAM 2011. Public names are imported lazily so that importing the
+package (and ``fleetplan --help``) stays fast.
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+from typing import Any
+
+__version__ = "0.1.0"
+
+logging.getLogger(__name__).addHandler(logging.NullHandler())
+
+_EXPORTS = {
+    "CubicBezier": "fleetplan.geometry",
+    "BezierPath": "fleetplan.geometry",
+    "Limits": "fleetplan.scenario",
+    "Scenario": "fleetplan.scenario",
+    "ScenarioError": "fleetplan.scenario",
+    "VelocityProfile": "fleetplan.profile",
+    "time_optimal_profile": "fleetplan.profile",
+    "Plan": "fleetplan.result",
+    "VehicleTrajectory": "fleetplan.result",
+    "plan": "fleetplan.planner",
+    "verify": "fleetplan.verify",
+    "VerifyReport": "fleetplan.verify",
+}
+
+__all__ = sorted(_EXPORTS) + ["__version__"]
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'fleetplan' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__
