@@ -1,0 +1,350 @@
+"""The cost the swarm minimises: finish times, separation, clearance (paper eq. 1 and ours).
+
+One call evaluates a whole swarm ``(P, dim)``: every particle's paths for every free vehicle are
+discretised and profiled in one batch, sampled on a common time grid, and checked against each
+other, against already planned vehicles (``Traffic``) and against the obstacles.
+
+Two costs:
+
+* ``makespan`` (default): the latest finish time, with separation, clearance, the workspace and
+  curvature_max as hard constraints. Infeasible particles cost ``INFEASIBLE`` plus their total
+  violation, so every feasible particle ranks above every infeasible one and infeasible ones rank
+  by how much they violate (Deb's feasibility rules). A tie-breaker of 1e-3 x the mean finish
+  time prefers, among plans of equal makespan, the one where the others are also early.
+* ``paper``: eq. (1) as we read it. The extraction lost the fraction bar, so we read
+  f = k_t max_i T_f,i + k_nd / min_{i != j, t} ||O_b,i(t) - O_b,j(t)||, with k_nd = 1000 when
+  some pair comes closer than the required distance ("restricted area") and 10 otherwise ("safe
+  area"). This is the only reading in which the switch works as the text says: the cost jumps up
+  when a particle enters the restricted area (1000/d > 10/d), so particles are pushed out of it.
+  Obstacle clearance is still added as a penalty. It rewards distance over time in the safe area,
+  which is why the paper's plan is slow (8.2 s).
+
+Separation between samples is checked in continuous time: between two samples each vehicle is
+taken to move along the chord, and the minimum of the relative motion over the interval is a
+closed form; a vehicle's true position is within a_max dt^2 / 8 of its chord, which is
+subtracted from the distance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fleetplan.encoding import VehicleEncoding
+from fleetplan.geometry import discretise
+from fleetplan.obstacles import ObstacleField
+from fleetplan.profile import GridProfile, grid_profile, sample_grid_points
+
+FloatArray = NDArray[np.float64]
+
+INFEASIBLE = 1.0e3
+#: Extra separation the search asks for (m), so that the finely re-profiled final plan, whose
+#: timing differs from the search grid's by well under a millimetre, still keeps the distance.
+SEARCH_MARGIN = 2.0e-3
+
+
+@dataclass(frozen=True)
+class VehicleSpec:
+    """What the cost needs to know of one vehicle (limits as floats; inf = no limit)."""
+
+    id: str
+    radius: float
+    v_max: float
+    a_t_max: float
+    a_r_max: float
+    friction_ellipse: bool
+    yaw_rate_max: float
+    curvature_max: float
+
+    @property
+    def a_bound(self) -> float:
+        """Upper bound on |acceleration| (m/s^2), for the chord-deviation term."""
+        return float(np.hypot(self.a_t_max, self.a_r_max))
+
+    @classmethod
+    def from_scenario(cls, scenario: Any, i: int) -> VehicleSpec:
+        lim = scenario.vehicle_limits(i)
+        veh = scenario.vehicles[i]
+        return cls(
+            veh.id,
+            float(veh.radius),
+            float(lim.v_max),
+            float(lim.a_t_max),
+            float(lim.a_r_max),
+            bool(lim.friction_ellipse),
+            np.inf if lim.yaw_rate_max is None else float(lim.yaw_rate_max),
+            np.inf if lim.curvature_max is None else float(lim.curvature_max),
+        )
+
+
+@dataclass(frozen=True)
+class CostSettings:
+    kind: str = "makespan"  # "makespan" | "paper"
+    nodes_per_piece: int = 48
+    dt_check: float = 0.02
+    k_t: float = 1.0
+    k_nd_restricted: float = 1000.0
+    k_nd_safe: float = 10.0
+    window: int = 16  # samples per broad-phase window against traffic
+
+
+@dataclass(frozen=True)
+class Traffic:
+    """Vehicles already planned, sampled every ``dt`` from t = 0: ``positions`` ``(G, K, 2)``.
+
+    After its last sample a vehicle stays where it is (at its goal). ``a_bound`` ``(G,)`` bounds
+    each one's acceleration; ``separation`` ``(F, G)`` is the distance each free vehicle must keep
+    from each of them.
+    """
+
+    positions: FloatArray
+    a_bound: FloatArray
+    separation: FloatArray
+    dt: float
+
+    @property
+    def horizon(self) -> float:
+        return (self.positions.shape[1] - 1) * self.dt
+
+    def padded(self, k: int) -> FloatArray:
+        """Positions on ``k`` samples, holding the last one: ``(G, k, 2)``."""
+        g, n, _ = self.positions.shape
+        if k <= n:
+            return self.positions[:, :k]
+        tail = np.broadcast_to(self.positions[:, -1:], (g, k - n, 2))
+        return np.concatenate([self.positions, tail], axis=1)
+
+
+def interval_min_distance(rel: FloatArray) -> FloatArray:
+    """Minimum over each sample interval of |rel(t)| with rel linear in between.
+
+    ``rel`` ``(..., K, 2)`` relative positions -> ``(..., K-1)``.
+    """
+    r0 = rel[..., :-1, :]
+    d = rel[..., 1:, :] - r0
+    dd = (d * d).sum(axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tau = np.where(dd > 0, -(r0 * d).sum(axis=-1) / dd, 0.0)
+    tau = np.clip(tau, 0.0, 1.0)
+    return np.linalg.norm(r0 + tau[..., None] * d, axis=-1)
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One swarm's evaluation, ``P`` particles and ``F`` free vehicles.
+
+    ``finish`` ``(P, F)`` s; ``makespan`` ``(P,)``; ``closest`` ``(P,)`` the smallest (continuous)
+    distance minus required separation over all pairs (m, negative = too close);
+    ``min_distance`` ``(P,)`` the smallest distance itself; ``violation`` ``(P,)`` total constraint
+    violation (0 = feasible); ``cost`` ``(P,)``.
+    """
+
+    finish: FloatArray
+    makespan: FloatArray
+    closest: FloatArray
+    min_distance: FloatArray
+    violation: FloatArray
+    cost: FloatArray
+
+    @property
+    def feasible(self) -> NDArray[np.bool_]:
+        return self.violation <= 0.0
+
+
+class FleetCost:
+    """Evaluates particles of the free vehicles' decision variables (see module docstring).
+
+    ``specs`` and ``encodings``: one per free vehicle (F); ``separation`` ``(F, F)`` required
+    centre distances; ``traffic``: already planned vehicles or None.
+    """
+
+    def __init__(
+        self,
+        specs: list[VehicleSpec],
+        encodings: list[VehicleEncoding],
+        separation: FloatArray,
+        obstacles: ObstacleField,
+        settings: CostSettings,
+        traffic: Traffic | None = None,
+    ) -> None:
+        self.specs = specs
+        self.encodings = encodings
+        self.separation = np.asarray(separation, dtype=float)
+        self.obstacles = obstacles
+        self.settings = settings
+        self.traffic = traffic
+        ends = np.cumsum([e.dim for e in encodings])
+        self.slices = [slice(int(b - e.dim), int(b)) for b, e in zip(ends, encodings)]
+        self.dim = int(ends[-1]) if len(ends) else 0
+        self.evaluations = 0
+        self._a_bound = np.array([s.a_bound for s in specs])
+        lo, hi = zip(*(e.bounds() for e in encodings))
+        self.lower = np.concatenate(lo)
+        self.upper = np.concatenate(hi)
+
+    def initial(self) -> FloatArray:
+        return np.concatenate([e.initial() for e in self.encodings])
+
+    # -- pieces of one evaluation ------------------------------------------------------------
+    def profiles(self, x: FloatArray) -> list[tuple[Any, GridProfile, FloatArray, FloatArray]]:
+        """Per free vehicle: (grid, profile, delay, scale) for particles ``x`` ``(P, dim)``."""
+        out = []
+        for spec, enc, sl in zip(self.specs, self.encodings, self.slices):
+            cp, delay, scale = enc.decode(x[:, sl])
+            grid = discretise(cp, self.settings.nodes_per_piece, enc.directions)
+            prof = grid_profile(
+                grid,
+                spec.v_max,
+                spec.a_t_max,
+                spec.a_r_max,
+                friction_ellipse=spec.friction_ellipse,
+                yaw_rate_max=spec.yaw_rate_max,
+                curvature_max=spec.curvature_max,
+            )
+            out.append((grid, prof, delay, scale))
+        return out
+
+    def evaluate(self, x: FloatArray) -> Evaluation:
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        p = x.shape[0]
+        f = len(self.specs)
+        self.evaluations += p
+        parts = self.profiles(x)
+        finish = np.stack([d + prof.duration / s for _, prof, d, s in parts], axis=1)  # (P, F)
+        violation = np.zeros(p)
+        for (grid, prof, _, _), spec in zip(parts, self.specs):
+            bad_curv = ~prof.curvature_ok
+            if np.any(bad_curv):
+                excess = (grid.kappa_max - spec.curvature_max) / spec.curvature_max
+                violation += np.where(bad_curv, np.nan_to_num(excess, posinf=INFEASIBLE), 0.0)
+            violation += np.where(np.isfinite(prof.duration), 0.0, INFEASIBLE)
+            if not self.obstacles.empty:
+                violation += self.obstacles.clearance(grid.points, spec.radius).violation
+        finite = np.where(np.isfinite(finish), finish, np.nan)
+        makespan = finish.max(axis=1)
+        horizon = float(np.nanmax(finite)) if np.any(np.isfinite(finite)) else 0.0
+        if self.traffic is not None:
+            horizon = max(horizon, self.traffic.horizon)
+        closest, min_dist, sep_violation = self._separation(parts, horizon, p)
+        violation += sep_violation
+        if self.settings.kind == "paper":
+            s = self.settings
+            restricted = closest < 0.0
+            k_nd = np.where(restricted, s.k_nd_restricted, s.k_nd_safe)
+            with np.errstate(divide="ignore"):
+                term = np.where(np.isfinite(min_dist), k_nd / np.maximum(min_dist, 1e-6), 0.0)
+            other = violation - sep_violation  # obstacles, curvature: still penalised
+            cost = s.k_t * makespan + term + np.where(other > 0, INFEASIBLE + other, 0.0)
+        else:
+            tie = 1e-3 * finish.mean(axis=1)
+            cost = np.where(violation > 0, INFEASIBLE + violation, makespan + tie)
+        cost = np.where(np.isfinite(cost), cost, 10 * INFEASIBLE)
+        return Evaluation(finish, makespan, closest, min_dist, violation, cost)
+
+    def __call__(self, x: FloatArray) -> FloatArray:
+        return self.evaluate(x).cost
+
+    def _separation(
+        self, parts: list[Any], horizon: float, p: int
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Closest approach minus separation, closest distance, and violation, each ``(P,)``."""
+        dt = self.settings.dt_check
+        closest = np.full(p, np.inf)
+        min_dist = np.full(p, np.inf)
+        violation = np.zeros(p)
+        f = len(self.specs)
+        if (f < 2 and self.traffic is None) or horizon <= 0.0:
+            return closest, min_dist, violation
+        k = int(np.ceil(horizon / dt)) + 2
+        times = np.arange(k) * dt
+        pos = [
+            sample_grid_points(prof, grid.points, times, delay, scale)
+            for grid, prof, delay, scale in parts
+        ]  # F x (P, K, 2)
+        dev = self._a_bound * dt * dt / 8.0
+        for i in range(f):
+            for j in range(i + 1, f):
+                dmin = interval_min_distance(pos[i] - pos[j]) - dev[i] - dev[j]  # (P, K-1)
+                gap = dmin - self.separation[i, j]
+                self._accumulate(gap, dmin, dt, closest, min_dist, violation)
+        if self.traffic is not None:
+            self._against_traffic(pos, dev, k, dt, closest, min_dist, violation)
+        return closest, min_dist, violation
+
+    @staticmethod
+    def _accumulate(
+        gap: FloatArray,
+        dmin: FloatArray,
+        dt: float,
+        closest: FloatArray,
+        min_dist: FloatArray,
+        violation: FloatArray,
+    ) -> None:
+        np.minimum(closest, gap.min(axis=-1), out=closest)
+        np.minimum(min_dist, dmin.min(axis=-1), out=min_dist)
+        deficit = np.clip(SEARCH_MARGIN - gap, 0.0, None)
+        violation += deficit.max(axis=-1) + deficit.sum(axis=-1) * dt
+
+    def _against_traffic(
+        self,
+        pos: list[FloatArray],
+        dev: FloatArray,
+        k: int,
+        dt: float,
+        closest: FloatArray,
+        min_dist: FloatArray,
+        violation: FloatArray,
+    ) -> None:
+        """Free vehicles against planned ones, with a broad phase over time windows.
+
+        Each window of ``settings.window`` intervals gets a bounding box per trajectory; exact
+        interval distances are computed only for (particle, planned vehicle, window) triples whose
+        boxes come within the required separation.
+        """
+        assert self.traffic is not None
+        traffic = self.traffic.padded(k)  # (G, K, 2)
+        tdev = self.traffic.a_bound * dt * dt / 8.0
+        w = self.settings.window
+        n_win = int(np.ceil((k - 1) / w))
+        pad = n_win * w + 1 - k
+        if pad:
+            traffic = np.concatenate([traffic, np.repeat(traffic[:, -1:], pad, axis=1)], axis=1)
+        t_win = _window_boxes(traffic, w, n_win)  # (G, n_win, 4)
+        for i, cand in enumerate(pos):
+            if pad:
+                cand = np.concatenate([cand, np.repeat(cand[:, -1:], pad, axis=1)], axis=1)
+            c_win = _window_boxes(cand, w, n_win)  # (P, n_win, 4)
+            reach = self.traffic.separation[i][None, :, None] + SEARCH_MARGIN + 1e-9
+            gap_x = np.maximum(
+                c_win[:, None, :, 0] - t_win[None, :, :, 2], t_win[None, :, :, 0] - c_win[:, None, :, 2]
+            )
+            gap_y = np.maximum(
+                c_win[:, None, :, 1] - t_win[None, :, :, 3], t_win[None, :, :, 1] - c_win[:, None, :, 3]
+            )
+            near = (gap_x < reach) & (gap_y < reach)  # (P, G, n_win)
+            pi, gi, wi = np.nonzero(near)
+            if not pi.size:
+                continue
+            steps = wi[:, None] * w + np.arange(w + 1)[None, :]  # (T, w+1)
+            rel = cand[pi[:, None], steps] - traffic[gi[:, None], steps]  # (T, w+1, 2)
+            dmin = interval_min_distance(rel) - dev[i] - tdev[gi][:, None]  # (T, w)
+            gap = dmin - self.traffic.separation[i][gi][:, None]
+            deficit = np.clip(SEARCH_MARGIN - gap, 0.0, None)
+            np.minimum.at(closest, pi, gap.min(axis=1))
+            np.minimum.at(min_dist, pi, dmin.min(axis=1))
+            violation += np.bincount(pi, deficit.sum(axis=1) * dt, minlength=violation.size)
+            worst = np.zeros(violation.size)
+            np.maximum.at(worst, pi, deficit.max(axis=1))
+            violation += worst
+
+
+def _window_boxes(pos: FloatArray, w: int, n_win: int) -> FloatArray:
+    """Bounding boxes (xmin, ymin, xmax, ymax) of windows of ``w`` intervals: ``(R, K, 2)`` -> ``(R, n_win, 4)``."""
+    r = pos.shape[0]
+    body = pos[:, : n_win * w].reshape(r, n_win, w, 2)
+    nxt = pos[:, w : n_win * w + 1 : w][:, :, None, :]  # each window's closing sample
+    full = np.concatenate([body, nxt], axis=2)
+    return np.concatenate([full.min(axis=2), full.max(axis=2)], axis=-1)

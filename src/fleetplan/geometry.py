@@ -1,0 +1,290 @@
+"""Cubic Bezier paths (paper eqs. 5-15), batched.
+
+Conventions: control points have shape ``(..., 4, 2)``; the curve parameter ``u`` in [0, 1] has
+shape ``(N,)``; evaluated points have shape ``(..., N, 2)`` (samples first, then x/y). Every
+function works on whole batches (particles x vehicles x pieces) in one numpy call.
+
+A path is a chain of cubic pieces joined with a continuous heading (G1) at via-points; each piece
+is driven forward (+1) or in reverse (-1). :func:`discretise` turns a batch of such chains into the
+arc-length grid that the velocity profile (:mod:`fleetplan.profile`) integrates over.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+
+# Power-basis matrix of eqs. (10)-(13): [a0 a1 a2 a3]^T = M @ [X0 X1 X2 X3]^T.
+_POWER = np.array(
+    [[1.0, 0.0, 0.0, 0.0], [-3.0, 3.0, 0.0, 0.0], [3.0, -6.0, 3.0, 0.0], [-1.0, 3.0, -3.0, 1.0]]
+)
+
+# 3-point Gauss-Legendre rule on [0, 1]: exact for polynomials of degree 5, so the arc length of
+# each grid interval has an error of O(h^6).
+_GL_X = 0.5 + 0.5 * np.array([-np.sqrt(3.0 / 5.0), 0.0, np.sqrt(3.0 / 5.0)])
+_GL_W = np.array([5.0, 8.0, 5.0]) / 18.0
+
+
+def power_coefficients(control_points: ArrayLike) -> FloatArray:
+    """Coefficients (a_k, b_k) of eqs. (8)-(13). ``(..., 4, 2)`` -> ``(..., 4, 2)``, row k = u^k."""
+    cp = np.asarray(control_points, dtype=float)
+    return _POWER @ cp
+
+
+def bezier_derivatives(control_points: ArrayLike, u: ArrayLike) -> tuple[FloatArray, ...]:
+    """Point, first and second derivative with respect to u (eqs. 8-9, 14-15).
+
+    ``control_points`` ``(..., 4, 2)``, ``u`` ``(N,)`` -> three arrays of shape ``(..., N, 2)``.
+    """
+    c = power_coefficients(control_points)
+    u = np.asarray(u, dtype=float)
+    one = np.ones_like(u)
+    zero = np.zeros_like(u)
+    basis0 = np.stack([one, u, u * u, u * u * u], axis=-1)  # (N, 4)
+    basis1 = np.stack([zero, one, 2.0 * u, 3.0 * u * u], axis=-1)
+    basis2 = np.stack([zero, zero, 2.0 * one, 6.0 * u], axis=-1)
+    # (N, 4) @ (..., 4, 2) -> (..., N, 2): matmul broadcasts over the batch (far faster than einsum)
+    return basis0 @ c, basis1 @ c, basis2 @ c
+
+
+def signed_curvature(first: ArrayLike, second: ArrayLike) -> FloatArray:
+    """Signed curvature of eq. (21), K = (x'y'' - y'x'') / (x'^2 + y'^2)^(3/2).
+
+    ``first``, ``second``: ``(..., N, 2)`` derivatives -> ``(..., N)`` in 1/m, positive for a left turn.
+    A vanishing first derivative (a cusp of the parametrisation) gives an infinite curvature.
+    """
+    d1 = np.asarray(first, dtype=float)
+    d2 = np.asarray(second, dtype=float)
+    cross = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
+    speed2 = d1[..., 0] ** 2 + d1[..., 1] ** 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kappa = cross / speed2**1.5
+    return np.where(speed2 > 1e-24, kappa, np.inf)
+
+
+def control_points_from_poses(
+    start: ArrayLike, goal: ArrayLike, d1: ArrayLike, d2: ArrayLike
+) -> FloatArray:
+    """Control points of eqs. (6)-(7): X1 = X0 + d1 (cos th0, sin th0), X2 = X3 - d2 (cos thf, sin thf).
+
+    ``start``, ``goal``: poses ``(..., 3)`` as (x m, y m, heading rad); ``d1``, ``d2``: ``(...)`` in m.
+    Returns ``(..., 4, 2)``; all inputs broadcast.
+    """
+    start = np.asarray(start, dtype=float)
+    goal = np.asarray(goal, dtype=float)
+    d1 = np.asarray(d1, dtype=float)[..., None]
+    d2 = np.asarray(d2, dtype=float)[..., None]
+    p0 = start[..., :2]
+    p3 = goal[..., :2]
+    h0 = np.stack([np.cos(start[..., 2]), np.sin(start[..., 2])], axis=-1)
+    h3 = np.stack([np.cos(goal[..., 2]), np.sin(goal[..., 2])], axis=-1)
+    p1 = p0 + d1 * h0
+    p2 = p3 - d2 * h3
+    p0, p1, p2, p3 = np.broadcast_arrays(p0, p1, p2, p3)
+    return np.stack([p0, p1, p2, p3], axis=-2)
+
+
+@dataclass(frozen=True)
+class CubicBezier:
+    """A batch of cubic Bezier curves; ``control_points`` has shape ``(..., 4, 2)``."""
+
+    control_points: FloatArray
+
+    def __post_init__(self) -> None:
+        cp = np.asarray(self.control_points, dtype=float)
+        if cp.shape[-2:] != (4, 2):
+            raise ValueError(f"control_points: expected shape (..., 4, 2), got {cp.shape}")
+        if not np.all(np.isfinite(cp)):
+            raise ValueError("control_points: must be finite")
+        object.__setattr__(self, "control_points", cp)
+
+    @classmethod
+    def from_poses(
+        cls, start: ArrayLike, goal: ArrayLike, d1: ArrayLike, d2: ArrayLike
+    ) -> CubicBezier:
+        """The curve of eqs. (5)-(7) from a start pose to a goal pose (x, y, heading)."""
+        return cls(control_points_from_poses(start, goal, d1, d2))
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:
+        return self.control_points.shape[:-2]
+
+    def point(self, u: ArrayLike) -> FloatArray:
+        """``(N,)`` -> ``(..., N, 2)``."""
+        return bezier_derivatives(self.control_points, np.atleast_1d(u))[0]
+
+    def derivative(self, u: ArrayLike, order: int = 1) -> FloatArray:
+        """d^k/du^k of the curve for k = 0, 1, 2, 3: ``(N,)`` -> ``(..., N, 2)``."""
+        u = np.atleast_1d(np.asarray(u, dtype=float))
+        if order in (0, 1, 2):
+            return bezier_derivatives(self.control_points, u)[order]
+        if order == 3:
+            a3 = power_coefficients(self.control_points)[..., 3, :]
+            return np.broadcast_to(6.0 * a3[..., None, :], (*self.batch_shape, u.size, 2)).copy()
+        if order > 3:
+            return np.zeros((*self.batch_shape, u.size, 2))
+        raise ValueError(f"order: must be >= 0, got {order}")
+
+    def heading(self, u: ArrayLike) -> FloatArray:
+        """Tangent direction atan2(y', x') in rad: ``(N,)`` -> ``(..., N)``."""
+        d = self.derivative(u, 1)
+        return np.arctan2(d[..., 1], d[..., 0])
+
+    def curvature(self, u: ArrayLike) -> FloatArray:
+        """Signed curvature (eq. 21) in 1/m: ``(N,)`` -> ``(..., N)``."""
+        _, d1, d2 = bezier_derivatives(self.control_points, np.atleast_1d(u))
+        return signed_curvature(d1, d2)
+
+    def arc_length(self, intervals: int = 64) -> FloatArray:
+        """Length in m, composite 3-point Gauss-Legendre over ``intervals`` pieces: ``(...)``."""
+        edges = np.linspace(0.0, 1.0, intervals + 1)
+        return _interval_lengths(self.control_points, edges).sum(axis=-1)
+
+
+def _interval_lengths(control_points: FloatArray, edges: FloatArray) -> FloatArray:
+    """Arc length of each interval [edges[i], edges[i+1]]: ``(..., 4, 2)`` -> ``(..., n-1)``."""
+    h = np.diff(edges)
+    u = edges[:-1, None] + h[:, None] * _GL_X[None, :]  # (n-1, 3)
+    _, d1, _ = bezier_derivatives(control_points, u.ravel())
+    speed = np.hypot(d1[..., 0], d1[..., 1]).reshape(*d1.shape[:-2], *u.shape)
+    return (speed * _GL_W).sum(axis=-1) * h
+
+
+@dataclass(frozen=True)
+class PathGrid:
+    """A batch of paths discretised for the velocity profile; batch shape ``B``, M nodes.
+
+    ``s`` ``(*B, M)`` arc length from the start (m), non-decreasing; ``points`` ``(*B, M, 2)``;
+    ``kappa`` ``(*B, M)`` the largest |curvature| at or next to each node (both neighbouring
+    interval midpoints and, at a join, both pieces), the conservative value a speed limit needs;
+    ``stop`` ``(M,)`` True at nodes where the vehicle must be at rest (both ends and every cusp
+    where the driving direction flips); ``piece`` ``(M-1,)`` and ``u0``, ``u1`` ``(M-1,)``: each
+    grid interval's piece index and parameter range, to map arc length back onto the curve.
+    ``kappa_max`` ``(*B,)`` is the largest |curvature| seen at any node or midpoint.
+    """
+
+    s: FloatArray
+    points: FloatArray
+    kappa: FloatArray
+    kappa_max: FloatArray
+    stop: NDArray[np.bool_]
+    piece: NDArray[np.intp]
+    u0: FloatArray
+    u1: FloatArray
+
+    @property
+    def length(self) -> FloatArray:
+        """Total arc length, ``(*B,)``."""
+        return self.s[..., -1]
+
+
+def discretise(
+    control_points: ArrayLike, nodes_per_piece: int, directions: ArrayLike | None = None
+) -> PathGrid:
+    """Arc-length grid of a batch of piecewise-cubic paths.
+
+    ``control_points`` ``(*B, P, 4, 2)`` (P pieces, joined end to start); ``nodes_per_piece``
+    grid nodes per piece including both ends (the join node is shared); ``directions`` ``(P,)`` of
+    +1/-1 (default all +1). Returns a :class:`PathGrid` with M = P (n - 1) + 1 nodes.
+    """
+    cp = np.asarray(control_points, dtype=float)
+    n = int(nodes_per_piece)
+    if n < 2:
+        raise ValueError("nodes_per_piece: must be >= 2")
+    n_pieces = cp.shape[-3]
+    dirs = np.ones(n_pieces) if directions is None else np.asarray(directions, dtype=float)
+    u_nodes = np.linspace(0.0, 1.0, n)
+    h = np.diff(u_nodes)
+    u_mid = u_nodes[:-1] + 0.5 * h
+    u_gl = (u_nodes[:-1, None] + h[:, None] * _GL_X[None, :]).ravel()
+    # One evaluation at nodes, interval midpoints and Gauss-Legendre points together.
+    u_all = np.concatenate([u_nodes, u_mid, u_gl])
+    p_all, d1_all, d2_all = bezier_derivatives(cp, u_all)  # (*B, P, n + (n-1) + 3(n-1), 2)
+    pts = p_all[..., :n, :]
+    kap = np.abs(signed_curvature(d1_all[..., : 2 * n - 1, :], d2_all[..., : 2 * n - 1, :]))
+    k_node, k_mid = kap[..., :n], kap[..., n:]
+    g = d1_all[..., 2 * n - 1 :, :]
+    speed = np.hypot(g[..., 0], g[..., 1]).reshape(*g.shape[:-2], n - 1, 3)
+    ds = (speed * _GL_W).sum(axis=-1) * h  # (*B, P, n-1)
+    # A node's speed limit must hold on both neighbouring intervals: take the worst of the node
+    # and the two adjacent midpoints (the curvature is smooth inside a piece).
+    k_cons = k_node.copy()
+    k_cons[..., :-1] = np.maximum(k_cons[..., :-1], k_mid)
+    k_cons[..., 1:] = np.maximum(k_cons[..., 1:], k_mid)
+
+    batch = cp.shape[:-3]
+    m = n_pieces * (n - 1) + 1
+    kappa = np.empty((*batch, m))
+    points = np.empty((*batch, m, 2))
+    kappa[..., :-1] = k_cons[..., :-1].reshape(*batch, n_pieces * (n - 1))
+    points[..., :-1, :] = pts[..., :-1, :].reshape(*batch, n_pieces * (n - 1), 2)
+    kappa[..., -1] = k_cons[..., -1, -1]
+    points[..., -1, :] = pts[..., -1, -1, :]
+    joins = np.arange(1, n_pieces) * (n - 1)
+    # At a via-point the curvature may jump (only G1 continuity): the join node takes both sides.
+    kappa[..., joins] = np.maximum(k_cons[..., 1:, 0], k_cons[..., :-1, -1])
+    s = np.zeros((*batch, m))
+    s[..., 1:] = np.cumsum(ds.reshape(*batch, n_pieces * (n - 1)), axis=-1)
+
+    stop = np.zeros(m, dtype=bool)
+    stop[0] = stop[-1] = True
+    flips = np.flatnonzero(dirs[1:] != dirs[:-1])
+    stop[joins[flips]] = True
+
+    piece = np.repeat(np.arange(n_pieces), n - 1)
+    u0 = np.tile(u_nodes[:-1], n_pieces)
+    u1 = np.tile(u_nodes[1:], n_pieces)
+    kappa_max = np.maximum(k_node.max(axis=(-1, -2)), k_mid.max(axis=(-1, -2)))
+    return PathGrid(s, points, kappa, kappa_max, stop, piece, u0, u1)
+
+
+@dataclass(frozen=True)
+class BezierPath:
+    """One vehicle's path: cubic pieces ``(P, 4, 2)`` joined G1, with a direction (+1/-1) each."""
+
+    segments: FloatArray
+    directions: tuple[int, ...]
+
+    def __post_init__(self) -> None:
+        seg = np.asarray(self.segments, dtype=float)
+        if seg.ndim == 2:
+            seg = seg[None]
+        if seg.ndim != 3 or seg.shape[1:] != (4, 2) or seg.shape[0] < 1:
+            raise ValueError(f"segments: expected shape (P, 4, 2), got {np.shape(self.segments)}")
+        if not np.all(np.isfinite(seg)):
+            raise ValueError("segments: must be finite")
+        dirs = tuple(int(d) for d in self.directions) or (1,) * seg.shape[0]
+        if len(dirs) != seg.shape[0] or any(d not in (1, -1) for d in dirs):
+            raise ValueError("directions: one +1 or -1 per segment")
+        object.__setattr__(self, "segments", seg)
+        object.__setattr__(self, "directions", dirs)
+
+    @classmethod
+    def single(cls, curve: CubicBezier | ArrayLike, direction: int = 1) -> BezierPath:
+        cp = curve.control_points if isinstance(curve, CubicBezier) else np.asarray(curve)
+        return cls(np.asarray(cp, dtype=float).reshape(1, 4, 2), (direction,))
+
+    @property
+    def pieces(self) -> int:
+        return int(self.segments.shape[0])
+
+    def grid(self, nodes_per_piece: int) -> PathGrid:
+        return discretise(self.segments, nodes_per_piece, self.directions)
+
+    def arc_length(self, intervals: int = 256) -> float:
+        return float(CubicBezier(self.segments).arc_length(intervals).sum())
+
+    def evaluate(self, piece: ArrayLike, u: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Point ``(N, 2)``, first and second u-derivatives ``(N, 2)`` at (piece index, u) pairs."""
+        piece = np.asarray(piece, dtype=np.intp)
+        u = np.asarray(u, dtype=float)
+        c = power_coefficients(self.segments)[piece]  # (N, 4, 2)
+        one = np.ones_like(u)
+        p = c[:, 0] + u[:, None] * (c[:, 1] + u[:, None] * (c[:, 2] + u[:, None] * c[:, 3]))
+        d1 = c[:, 1] + u[:, None] * (2.0 * c[:, 2] + 3.0 * u[:, None] * c[:, 3])
+        d2 = 2.0 * c[:, 2] + 6.0 * (u * one)[:, None] * c[:, 3]
+        return p, d1, d2

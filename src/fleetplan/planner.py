@@ -1,0 +1,397 @@
+"""Planning a fleet: the paper's joint swarm, prioritised planning, and the final trajectory.
+
+``plan(scenario)``:
+
+1. For every vehicle alone, the best path (no other vehicles): a dense grid over (d1, d2)
+   refined by zooming, or a small swarm when the path has via-points. Its time is the vehicle's
+   lower bound and its path the swarm's warm start.
+2. ``joint`` (the paper, Section III-D): one swarm over all vehicles' variables, cost of
+   :mod:`fleetplan.cost`. ``prioritized``: vehicles one at a time against the planned ones
+   (see :mod:`fleetplan.prioritized`). ``auto``: joint up to ``JOINT_MAX`` vehicles.
+3. The best particle is re-profiled on a fine arc-length grid, sampled exactly on one uniform time
+   grid shared by all vehicles, and checked again from those samples (separation in continuous
+   time, clearance, curvature); any violation is reported with the vehicles, time and place.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fleetplan.cost import CostSettings, FleetCost, Traffic, VehicleSpec, interval_min_distance
+from fleetplan.encoding import VehicleEncoding
+from fleetplan.geometry import BezierPath
+from fleetplan.obstacles import ObstacleField
+from fleetplan.profile import VelocityProfile, time_optimal_profile
+from fleetplan.result import Plan, Samples, VehicleTrajectory, Violation
+from fleetplan.swarm import SwarmSettings, minimise
+
+log = logging.getLogger(__name__)
+FloatArray = NDArray[np.float64]
+
+JOINT_MAX = 4
+METHODS = ("auto", "joint", "prioritized")
+
+#: progress(stage, iteration, total, best_makespan, feasible)
+ProgressFn = Callable[[str, int, int, float, bool], None]
+
+
+@dataclass
+class SearchContext:
+    """Everything one planning run shares: the problem, the RNG, the clock, the counters."""
+
+    scenario: Any
+    specs: list[VehicleSpec]
+    encodings: list[VehicleEncoding]
+    obstacles: ObstacleField
+    separation: FloatArray
+    cost: CostSettings
+    swarm: SwarmSettings
+    rng: np.random.Generator
+    deadline: float
+    progress: ProgressFn | None
+    interrupted: Callable[[], bool] | None
+    evaluations: int = 0
+    stages: dict[str, Any] = field(default_factory=dict)
+
+    def should_stop(self) -> bool:
+        if self.interrupted is not None and self.interrupted():
+            return True
+        return time.perf_counter() > self.deadline
+
+    def fleet_cost(self, free: list[int], traffic: Traffic | None = None) -> FleetCost:
+        sep = self.separation[np.ix_(free, free)]
+        return FleetCost(
+            [self.specs[i] for i in free],
+            [self.encodings[i] for i in free],
+            sep,
+            self.obstacles,
+            self.cost,
+            traffic,
+        )
+
+    def run_swarm(
+        self,
+        fc: FleetCost,
+        stage: str,
+        initial: FloatArray | None,
+        settings: SwarmSettings | None = None,
+    ) -> tuple[FloatArray, float]:
+        settings = settings or self.swarm
+        total = settings.iterations
+
+        def report(k: int, best: float) -> None:
+            if self.progress is not None:
+                feasible = best < 1e3
+                self.progress(stage, k, total, best if feasible else float("nan"), feasible)
+
+        result = minimise(
+            fc,
+            fc.lower,
+            fc.upper,
+            settings,
+            self.rng,
+            initial=initial,
+            on_iteration=report,
+            should_stop=self.should_stop,
+        )
+        self.evaluations += fc.evaluations
+        return result.best_x, result.best_cost
+
+
+def plan(
+    scenario: Any,
+    *,
+    seed: int | None = None,
+    dt: float = 0.01,
+    method: str | None = None,
+    time_limit: float | None = None,
+    progress: ProgressFn | None = None,
+    interrupted: Callable[[], bool] | None = None,
+) -> Plan:
+    """Plan every vehicle of ``scenario``; returns a frozen :class:`fleetplan.result.Plan`.
+
+    ``seed`` overrides ``scenario.planner.seed``; ``dt`` (s) is the spacing of the result's
+    common time grid (at most; it is shrunk so the grid ends exactly at the makespan);
+    ``method`` overrides ``scenario.planner.method``; ``time_limit`` (s) ends the search with the
+    best plan so far; ``interrupted()`` returning True does the same (Ctrl-C in the CLI).
+    """
+    start_clock = time.perf_counter()
+    cfg = scenario.planner
+    seed = cfg.seed if seed is None else int(seed)
+    method = cfg.method if method is None else method
+    if method not in METHODS:
+        raise ValueError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt: must be a positive number of seconds, got {dt!r}")
+    limit = time_limit if time_limit is not None else cfg.time_limit
+    deadline = start_clock + (limit if limit is not None else np.inf)
+    n = len(scenario.vehicles)
+    if method == "auto":
+        method = "joint" if n <= JOINT_MAX else "prioritized"
+
+    obstacles = ObstacleField.from_scenario(scenario)
+    specs = [VehicleSpec.from_scenario(scenario, i) for i in range(n)]
+    from fleetplan.routing import initial_encodings  # via-points around obstacles
+
+    encodings = initial_encodings(scenario, obstacles)
+    ctx = SearchContext(
+        scenario=scenario,
+        specs=specs,
+        encodings=encodings,
+        obstacles=obstacles,
+        separation=scenario.separation_matrix(),
+        cost=CostSettings(
+            kind=cfg.cost,
+            nodes_per_piece=cfg.nodes_per_piece,
+            dt_check=cfg.dt_check,
+            k_t=cfg.k_t,
+            k_nd_restricted=cfg.k_nd_restricted,
+            k_nd_safe=cfg.k_nd_safe,
+        ),
+        swarm=SwarmSettings(cfg.particles, cfg.iterations, cfg.c0, cfg.c1, cfg.c2, cfg.velocity_clamp),
+        rng=np.random.default_rng(seed),
+        deadline=deadline,
+        progress=progress,
+        interrupted=interrupted,
+    )
+
+    solo_x, solo_time = solo_optimum(ctx)
+    timing = cfg.timing == "on" or (cfg.timing == "auto" and method == "prioritized")
+    if timing:
+        delay_max = float(max(np.max(solo_time), 1.0))
+        ctx.encodings = [e.with_timing(True, delay_max) for e in ctx.encodings]
+        solo_x = [np.concatenate([x, [0.0, 1.0]]) for x in solo_x]
+
+    if method == "joint":
+        best = joint_search(ctx, solo_x)
+    else:
+        from fleetplan.prioritized import prioritized_search
+
+        best = prioritized_search(ctx, solo_x, solo_time)
+
+    result = build_plan(ctx, best, dt)
+    wall = time.perf_counter() - start_clock
+    lower = float(np.max(solo_time))
+    info = {
+        "seed": seed,
+        "method": method,
+        "cost": cfg.cost,
+        "particles": cfg.particles,
+        "iterations": cfg.iterations,
+        "evaluations": ctx.evaluations,
+        "wall_time_s": wall,
+        "timing": timing,
+        "stopped_early": ctx.should_stop(),
+        "lower_bounds": {specs[i].id: float(solo_time[i]) for i in range(n)},
+        "lower_bound": lower,
+        "makespan_ratio": result.makespan / lower if lower > 0 else float("nan"),
+        **ctx.stages,
+    }
+    return replace(result, planner=info)
+
+
+# -- step 1: every vehicle alone ---------------------------------------------------------------
+def solo_optimum(ctx: SearchContext) -> tuple[list[FloatArray], FloatArray]:
+    """Best decision vector and finish time of every vehicle alone (no other vehicles)."""
+    xs: list[FloatArray] = []
+    times = np.zeros(len(ctx.specs))
+    for i in range(len(ctx.specs)):
+        fc = ctx.fleet_cost([i])
+        if fc.dim == 2:
+            x, c = _zoom_grid(fc)
+        else:
+            settings = replace(ctx.swarm, particles=max(ctx.swarm.particles, 20), iterations=40)
+            x, c = ctx.run_swarm(fc, f"solo {ctx.specs[i].id}", fc.initial()[None], settings)
+        ctx.evaluations += fc.evaluations if fc.dim == 2 else 0
+        ev = fc.evaluate(x[None])
+        xs.append(x)
+        times[i] = float(ev.finish[0, 0])
+    return xs, times
+
+
+def _zoom_grid(fc: FleetCost, n: int = 24, rounds: int = 4) -> tuple[FloatArray, float]:
+    """Minimise a 2-D cost by a dense grid, then grids shrunk around the best point."""
+    lo, hi = fc.lower.copy(), fc.upper.copy()
+    best_x, best_c = fc.initial(), float(fc(fc.initial()[None])[0])
+    for r in range(rounds):
+        g0 = np.linspace(lo[0], hi[0], n if r == 0 else 11)
+        g1 = np.linspace(lo[1], hi[1], n if r == 0 else 11)
+        pts = np.stack(np.meshgrid(g0, g1, indexing="ij"), axis=-1).reshape(-1, 2)
+        cost = fc(pts)
+        k = int(np.argmin(cost))
+        if cost[k] < best_c:
+            best_x, best_c = pts[k], float(cost[k])
+        half = (hi - lo) / (4.0 if r == 0 else 5.0)
+        lo = np.maximum(fc.lower, best_x - half)
+        hi = np.minimum(fc.upper, best_x + half)
+    return best_x, best_c
+
+
+# -- step 2: the paper's joint swarm -----------------------------------------------------------
+def joint_search(ctx: SearchContext, solo_x: list[FloatArray]) -> list[FloatArray]:
+    free = list(range(len(ctx.specs)))
+    fc = ctx.fleet_cost(free)
+    warm = np.concatenate(solo_x)
+    initial = seeded_population(ctx.rng, warm, fc.lower, fc.upper, ctx.swarm.particles)
+    x, cost = ctx.run_swarm(fc, "joint", initial)
+    ctx.stages["joint_cost"] = cost
+    return [x[sl] for sl in fc.slices]
+
+
+def seeded_population(
+    rng: np.random.Generator, warm: FloatArray, lower: FloatArray, upper: FloatArray, n: int
+) -> FloatArray:
+    """First rows of a swarm: the warm start, then half the swarm scattered around it.
+
+    The rest of the swarm starts uniformly in the box (done by :func:`fleetplan.swarm.minimise`).
+    """
+    k = max(1, n // 2)
+    spread = 0.15 * (upper - lower)
+    around = warm[None, :] + rng.normal(size=(k - 1, warm.size)) * spread
+    return np.clip(np.vstack([warm[None, :], around]), lower, upper)
+
+
+# -- step 3: the final trajectory --------------------------------------------------------------
+@dataclass(frozen=True)
+class VehiclePlan:
+    path: BezierPath
+    profile: VelocityProfile
+    delay: float
+    scale: float
+
+    @property
+    def finish(self) -> float:
+        return self.delay + self.profile.duration / self.scale
+
+
+def vehicle_plans(ctx: SearchContext, xs: list[FloatArray]) -> list[VehiclePlan]:
+    out = []
+    for i, (enc, x) in enumerate(zip(ctx.encodings, xs)):
+        cp, delay, scale = enc.decode(np.asarray(x)[None])
+        path = BezierPath(cp[0], enc.directions)
+        prof = time_optimal_profile(path, ctx.scenario.vehicle_limits(i))
+        out.append(VehiclePlan(path, prof, float(delay[0]), float(scale[0])))
+    return out
+
+
+def build_plan(ctx: SearchContext, xs: list[FloatArray], dt: float) -> Plan:
+    """Fine profiles, one common time grid, the planner's own final check."""
+    plans = vehicle_plans(ctx, xs)
+    finish = np.array([vp.finish for vp in plans])
+    makespan = float(finish.max()) if np.all(np.isfinite(finish)) else float("inf")
+    horizon = makespan if np.isfinite(makespan) else 0.0
+    steps = max(1, int(np.ceil(horizon / dt - 1e-9)))
+    t = np.linspace(0.0, horizon, steps + 1)
+    trajectories = []
+    for spec, vp in zip(ctx.specs, plans):
+        smp = vp.profile.sample(t, delay=vp.delay, scale=vp.scale)
+        samples = Samples(
+            t=t,
+            x=smp.points[:, 0],
+            y=smp.points[:, 1],
+            heading=smp.heading,
+            v=smp.v,
+            a_t=smp.a_t,
+            a_r=smp.a_r,
+        )
+        trajectories.append(
+            VehicleTrajectory(
+                id=spec.id,
+                finish_time=vp.finish,
+                segments=vp.path.segments,
+                samples=samples,
+                directions=vp.path.directions,
+                departure=vp.delay,
+                speed_scale=vp.scale,
+                path_length=vp.profile.length,
+            )
+        )
+    violations, closest = final_check(ctx, trajectories, plans, t)
+    return Plan(
+        scenario=ctx.scenario.name,
+        feasible=not violations and np.isfinite(makespan),
+        makespan=makespan,
+        min_separation=closest,
+        dt=float(t[1] - t[0]) if t.size > 1 else float(dt),
+        vehicles=tuple(trajectories),
+        violations=tuple(violations),
+    )
+
+
+def final_check(
+    ctx: SearchContext, trajs: list[VehicleTrajectory], plans: list[VehiclePlan], t: FloatArray
+) -> tuple[list[Violation], float]:
+    """The planner's own check of the sampled plan; returns violations and the closest approach."""
+    violations: list[Violation] = []
+    pos = np.stack([tr.samples.positions for tr in trajs])  # (V, K, 2)
+    n = len(trajs)
+    dt = float(t[1] - t[0]) if t.size > 1 else 0.0
+    dev = np.array([s.a_bound for s in ctx.specs]) * dt * dt / 8.0
+    closest = float("inf")
+    for i in range(n):
+        for j in range(i + 1, n):
+            rel = pos[i] - pos[j]
+            closest = min(closest, float(np.linalg.norm(rel, axis=-1).min()))
+            if rel.shape[0] < 2:
+                continue
+            dmin = interval_min_distance(rel) - dev[i] - dev[j]
+            gap = dmin - ctx.separation[i, j]
+            k = int(np.argmin(gap))
+            if gap[k] < -1e-9:
+                mid = 0.5 * (pos[i, k] + pos[j, k])
+                violations.append(
+                    Violation(
+                        "separation",
+                        (trajs[i].id, trajs[j].id),
+                        float(t[k]),
+                        (float(mid[0]), float(mid[1])),
+                        float(-gap[k]),
+                        f"{trajs[i].id} and {trajs[j].id} come {dmin[k]:.3f} m apart at "
+                        f"t = {t[k]:.2f} s (need {ctx.separation[i, j]:.3f} m)",
+                    )
+                )
+    for i, (tr, vp) in enumerate(zip(trajs, plans)):
+        spec = ctx.specs[i]
+        if not vp.profile.curvature_ok:
+            kmax = float(vp.profile.grid.kappa_max)
+            violations.append(
+                Violation(
+                    "curvature",
+                    (tr.id,),
+                    float("nan"),
+                    (float("nan"), float("nan")),
+                    kmax - spec.curvature_max,
+                    f"{tr.id}: path curvature {kmax:.3f} 1/m exceeds curvature_max "
+                    f"{spec.curvature_max:.3f} 1/m",
+                )
+            )
+        if ctx.obstacles.empty:
+            continue
+        clr = ctx.obstacles.clearance(pos[i][None], spec.radius)
+        hit_poly = bool(ctx.obstacles.polygon_hits(pos[i][None], spec.radius)[0])
+        if clr.worst[0] < -1e-9 or hit_poly:
+            k = int(clr.worst_node[0])
+            code = int(clr.worst_obstacle[0])
+            where = "the workspace" if code == -1 else f"obstacles[{ctx.obstacles.scenario_index(code)}]"
+            kind = "workspace" if code == -1 else "obstacle"
+            violations.append(
+                Violation(
+                    kind,
+                    (tr.id,),
+                    float(t[k]),
+                    (float(pos[i, k, 0]), float(pos[i, k, 1])),
+                    float(max(-clr.worst[0], 0.0)),
+                    f"{tr.id} hits {where} at ({pos[i, k, 0]:.2f}, {pos[i, k, 1]:.2f}) m, "
+                    f"t = {t[k]:.2f} s, by {max(-clr.worst[0], 0.0):.3f} m",
+                )
+            )
+    if n < 2:
+        closest = float("inf")
+    return violations, closest
