@@ -181,6 +181,12 @@ class FleetCost:
         self.dim = int(ends[-1]) if len(ends) else 0
         self.evaluations = 0
         self._a_bound = np.array([s.a_bound for s in specs])
+        self._limits = np.array(
+            [
+                [s.v_max, s.a_t_max, s.a_r_max, float(s.friction_ellipse), s.yaw_rate_max, s.curvature_max]
+                for s in specs
+            ]
+        ).reshape(-1, 6)
         lo, hi = zip(*(e.bounds() for e in encodings))
         self.lower = np.concatenate(lo)
         self.upper = np.concatenate(hi)
@@ -190,21 +196,34 @@ class FleetCost:
 
     # -- pieces of one evaluation ------------------------------------------------------------
     def profiles(self, x: FloatArray) -> list[tuple[Any, GridProfile, FloatArray, FloatArray]]:
-        """Per free vehicle: (grid, profile, delay, scale) for particles ``x`` ``(P, dim)``."""
-        out = []
-        for spec, enc, sl in zip(self.specs, self.encodings, self.slices):
-            cp, delay, scale = enc.decode(x[:, sl])
-            grid = discretise(cp, self.settings.nodes_per_piece, enc.directions)
+        """Per free vehicle: (grid, profile, delay, scale) for particles ``x`` ``(P, dim)``.
+
+        Vehicles whose paths have the same pieces and directions are discretised and profiled
+        together in one batch of P x (group size) rows.
+        """
+        p = x.shape[0]
+        groups: dict[tuple[int, ...], list[int]] = {}
+        for i, enc in enumerate(self.encodings):
+            groups.setdefault(enc.directions, []).append(i)
+        out: list[Any] = [None] * len(self.encodings)
+        for directions, members in groups.items():
+            decoded = [self.encodings[i].decode(x[:, self.slices[i]]) for i in members]
+            cp = np.concatenate([d[0] for d in decoded])  # (G*P, pieces, 4, 2), vehicle-major
+            grid = discretise(cp, self.settings.nodes_per_piece, directions, conservative=False)
+            lim = self._limits[members]  # (G, 6)
+            rows = np.repeat(lim, p, axis=0)
             prof = grid_profile(
                 grid,
-                spec.v_max,
-                spec.a_t_max,
-                spec.a_r_max,
-                friction_ellipse=spec.friction_ellipse,
-                yaw_rate_max=spec.yaw_rate_max,
-                curvature_max=spec.curvature_max,
+                rows[:, 0],
+                rows[:, 1],
+                rows[:, 2],
+                friction_ellipse=rows[:, 3] > 0,
+                yaw_rate_max=rows[:, 4],
+                curvature_max=rows[:, 5],
             )
-            out.append((grid, prof, delay, scale))
+            for g, i in enumerate(members):
+                sl = slice(g * p, (g + 1) * p)
+                out[i] = (_take(grid, sl), _take(prof, sl), decoded[g][1], decoded[g][2])
         return out
 
     def evaluate(self, x: FloatArray) -> Evaluation:
@@ -339,6 +358,15 @@ class FleetCost:
             worst = np.zeros(violation.size)
             np.maximum.at(worst, pi, deficit.max(axis=1))
             violation += worst
+
+
+def _take(obj: Any, rows: slice) -> Any:
+    """The same frozen array container restricted to batch ``rows`` (first axis)."""
+    fields = {}
+    for name, value in vars(obj).items():
+        arr = np.asarray(value)
+        fields[name] = value[rows] if arr.ndim >= 1 and name not in ("stop", "piece", "u0", "u1") else value
+    return type(obj)(**fields)
 
 
 def _window_boxes(pos: FloatArray, w: int, n_win: int) -> FloatArray:

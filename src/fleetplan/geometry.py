@@ -183,13 +183,22 @@ class PathGrid:
 
 
 def discretise(
-    control_points: ArrayLike, nodes_per_piece: int, directions: ArrayLike | None = None
+    control_points: ArrayLike,
+    nodes_per_piece: int,
+    directions: ArrayLike | None = None,
+    *,
+    conservative: bool = True,
 ) -> PathGrid:
     """Arc-length grid of a batch of piecewise-cubic paths.
 
     ``control_points`` ``(*B, P, 4, 2)`` (P pieces, joined end to start); ``nodes_per_piece``
     grid nodes per piece including both ends (the join node is shared); ``directions`` ``(P,)`` of
     +1/-1 (default all +1). Returns a :class:`PathGrid` with M = P (n - 1) + 1 nodes.
+
+    ``conservative`` makes each node's curvature the largest of the node and its two neighbouring
+    interval midpoints, so that a speed limit set at the nodes also holds between them (for final
+    trajectories). Without it the node curvature is used as is: the duration then converges
+    faster as the grid is refined, which is what the search wants from a coarse grid.
     """
     cp = np.asarray(control_points, dtype=float)
     n = int(nodes_per_piece)
@@ -213,8 +222,9 @@ def discretise(
     # A node's speed limit must hold on both neighbouring intervals: take the worst of the node
     # and the two adjacent midpoints (the curvature is smooth inside a piece).
     k_cons = k_node.copy()
-    k_cons[..., :-1] = np.maximum(k_cons[..., :-1], k_mid)
-    k_cons[..., 1:] = np.maximum(k_cons[..., 1:], k_mid)
+    if conservative:
+        k_cons[..., :-1] = np.maximum(k_cons[..., :-1], k_mid)
+        k_cons[..., 1:] = np.maximum(k_cons[..., 1:], k_mid)
 
     batch = cp.shape[:-3]
     m = n_pieces * (n - 1) + 1

@@ -199,39 +199,66 @@ def plan(
 
 # -- step 1: every vehicle alone ---------------------------------------------------------------
 def solo_optimum(ctx: SearchContext) -> tuple[list[FloatArray], FloatArray]:
-    """Best decision vector and finish time of every vehicle alone (no other vehicles)."""
+    """Best decision vector and finish time of every vehicle alone (no other vehicles).
+
+    The search runs on a grid twice as fine as the fleet search (one vehicle is cheap); the
+    time reported is that of the found path on the fine final grid, the same measure as the
+    plan's finish times.
+    """
     xs: list[FloatArray] = []
     times = np.zeros(len(ctx.specs))
+    fine = replace(ctx.cost, nodes_per_piece=2 * ctx.cost.nodes_per_piece)
     for i in range(len(ctx.specs)):
-        fc = ctx.fleet_cost([i])
+        fc = FleetCost(
+            [ctx.specs[i]], [ctx.encodings[i]], np.zeros((1, 1)), ctx.obstacles, fine
+        )
         if fc.dim == 2:
-            x, c = _zoom_grid(fc)
+            x, _ = _zoom_grid(fc)
+            ctx.evaluations += fc.evaluations
         else:
             settings = replace(ctx.swarm, particles=max(ctx.swarm.particles, 20), iterations=40)
-            x, c = ctx.run_swarm(fc, f"solo {ctx.specs[i].id}", fc.initial()[None], settings)
-        ctx.evaluations += fc.evaluations if fc.dim == 2 else 0
-        ev = fc.evaluate(x[None])
+            x, _ = ctx.run_swarm(fc, f"solo {ctx.specs[i].id}", fc.initial()[None], settings)
         xs.append(x)
-        times[i] = float(ev.finish[0, 0])
+        times[i] = vehicle_plans(ctx, [x], only=[i])[0].finish
     return xs, times
 
 
-def _zoom_grid(fc: FleetCost, n: int = 24, rounds: int = 4) -> tuple[FloatArray, float]:
-    """Minimise a 2-D cost by a dense grid, then grids shrunk around the best point."""
-    lo, hi = fc.lower.copy(), fc.upper.copy()
-    best_x, best_c = fc.initial(), float(fc(fc.initial()[None])[0])
-    for r in range(rounds):
-        g0 = np.linspace(lo[0], hi[0], n if r == 0 else 11)
-        g1 = np.linspace(lo[1], hi[1], n if r == 0 else 11)
-        pts = np.stack(np.meshgrid(g0, g1, indexing="ij"), axis=-1).reshape(-1, 2)
-        cost = fc(pts)
-        k = int(np.argmin(cost))
-        if cost[k] < best_c:
-            best_x, best_c = pts[k], float(cost[k])
-        half = (hi - lo) / (4.0 if r == 0 else 5.0)
-        lo = np.maximum(fc.lower, best_x - half)
-        hi = np.minimum(fc.upper, best_x + half)
-    return best_x, best_c
+def _zoom_grid(
+    fc: FleetCost, n: int = 24, starts: int = 6, rounds: int = 4
+) -> tuple[FloatArray, float]:
+    """Minimise a 2-D cost: a dense n x n grid, then multi-start zooming.
+
+    The ``starts`` best grid points that are local minima of the grid each get a grid of 9 x 9
+    shrunk around them, ``rounds`` times, all starts in one batch; paths of two bends have
+    several basins, and a single zoom can settle in the wrong one.
+    """
+    lo, hi = fc.lower, fc.upper
+    g0 = np.linspace(lo[0], hi[0], n)
+    g1 = np.linspace(lo[1], hi[1], n)
+    grid = np.stack(np.meshgrid(g0, g1, indexing="ij"), axis=-1).reshape(-1, 2)
+    cost = fc(grid).reshape(n, n)
+    padded = np.pad(cost, 1, constant_values=np.inf)
+    neighbours = np.min(
+        [padded[1 + di : n + 1 + di, 1 + dj : n + 1 + dj]
+         for di in (-1, 0, 1) for dj in (-1, 0, 1) if di or dj],
+        axis=0,
+    )
+    local = np.flatnonzero((cost <= neighbours).ravel())
+    order = local[np.argsort(cost.ravel()[local])][:starts]
+    centres = grid[order]  # (S, 2)
+    best = cost.ravel()[order]
+    half = np.broadcast_to((hi - lo) / n, centres.shape).copy()
+    offsets = np.stack(np.meshgrid(np.linspace(-1, 1, 9), np.linspace(-1, 1, 9)), axis=-1).reshape(-1, 2)
+    for _ in range(rounds):
+        pts = np.clip(centres[:, None, :] + offsets[None] * half[:, None, :], lo, hi)  # (S, 81, 2)
+        c = fc(pts.reshape(-1, 2)).reshape(pts.shape[:2])
+        k = c.argmin(axis=1)
+        improved = c[np.arange(len(k)), k] < best
+        centres = np.where(improved[:, None], pts[np.arange(len(k)), k], centres)
+        best = np.minimum(best, c[np.arange(len(k)), k])
+        half = half / 3.0
+    j = int(np.argmin(best))
+    return centres[j], float(best[j])
 
 
 # -- step 2: the paper's joint swarm -----------------------------------------------------------
@@ -271,9 +298,13 @@ class VehiclePlan:
         return self.delay + self.profile.duration / self.scale
 
 
-def vehicle_plans(ctx: SearchContext, xs: list[FloatArray]) -> list[VehiclePlan]:
+def vehicle_plans(
+    ctx: SearchContext, xs: list[FloatArray], only: list[int] | None = None
+) -> list[VehiclePlan]:
+    """Fine-grid paths and profiles of vehicles ``only`` (default all) from their variables."""
     out = []
-    for i, (enc, x) in enumerate(zip(ctx.encodings, xs)):
+    for i, x in zip(only if only is not None else range(len(xs)), xs):
+        enc = ctx.encodings[i]
         cp, delay, scale = enc.decode(np.asarray(x)[None])
         path = BezierPath(cp[0], enc.directions)
         prof = time_optimal_profile(path, ctx.scenario.vehicle_limits(i))

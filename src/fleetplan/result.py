@@ -222,3 +222,40 @@ def _jsonable(value: Any) -> Any:
     if isinstance(value, np.generic):
         return value.item()
     return value
+
+
+class ResultError(ValueError):
+    """A result file that cannot be read; ``str()`` names the file and what is wrong."""
+
+
+def load_result(path: str | os.PathLike[str]) -> Plan:
+    """Read a result JSON written by ``fleetplan plan``; every problem is a :class:`ResultError`."""
+    p = Path(path)
+    if not p.exists():
+        raise ResultError(f"{p}: no such file")
+    if p.is_dir():
+        raise ResultError(f"{p}: is a directory, expected a result JSON file")
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise ResultError(f"{p}: not valid UTF-8 text") from None
+    except json.JSONDecodeError as exc:
+        raise ResultError(f"{p}: not valid JSON (line {exc.lineno}, column {exc.colno})") from None
+    except OSError as exc:
+        raise ResultError(f"{p}: cannot read ({exc.strerror})") from None
+    if not isinstance(data, dict):
+        raise ResultError(f"{p}: expected a JSON object with format {RESULT_FORMAT!r}")
+    try:
+        plan = Plan.from_dict(data)
+    except KeyError as exc:
+        raise ResultError(f"{p}: missing field {exc.args[0]!r}") from None
+    except (TypeError, ValueError) as exc:
+        raise ResultError(f"{p}: {exc}") from None
+    lengths = {len(v.samples.t) for v in plan.vehicles}
+    for v in plan.vehicles:
+        sizes = {len(getattr(v.samples, f)) for f in SAMPLE_FIELDS}
+        if len(sizes) != 1:
+            raise ResultError(f"{p}: vehicles[{v.id}].samples: arrays of different lengths")
+    if len(lengths) > 1:
+        raise ResultError(f"{p}: vehicles do not share one time grid")
+    return plan
