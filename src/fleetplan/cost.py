@@ -41,6 +41,11 @@ from fleetplan.profile import GridProfile, grid_profile, sample_grid_points
 FloatArray = NDArray[np.float64]
 
 INFEASIBLE = 1.0e3
+#: Smallest |B'(u)| of a piece, relative to its control-polygon length, that the search accepts.
+#: Below it a piece has a near-cusp: the minimum-time profile then crawls through a turn of
+#: millimetre radius, legal under the limits but useless to a vehicle and unresolvable by any
+#: sampled check. Straight pieces have 3 (|B'| = 3 x legs / 3 x ...), start pivots >= 0.06.
+MIN_REGULARITY = 0.05
 #: Extra separation the search asks for (m), so that the finely re-profiled final plan, whose
 #: timing differs from the search grid's by well under a millimetre, still keeps the distance.
 SEARCH_MARGIN = 2.0e-3
@@ -240,6 +245,7 @@ class FleetCost:
                 excess = (grid.kappa_max - spec.curvature_max) / spec.curvature_max
                 violation += np.where(bad_curv, np.nan_to_num(excess, posinf=INFEASIBLE), 0.0)
             violation += np.where(np.isfinite(prof.duration), 0.0, INFEASIBLE)
+            violation += 10.0 * np.clip(MIN_REGULARITY - grid.regularity, 0.0, None)
             if not self.obstacles.empty:
                 violation += self.obstacles.clearance(grid.points, spec.radius).violation
         finite = np.where(np.isfinite(finish), finish, np.nan)
@@ -365,7 +371,8 @@ def _take(obj: Any, rows: slice) -> Any:
     fields = {}
     for name, value in vars(obj).items():
         arr = np.asarray(value)
-        fields[name] = value[rows] if arr.ndim >= 1 and name not in ("stop", "piece", "u0", "u1") else value
+        per_row = arr.ndim >= 1 and name not in ("stop", "piece", "u0", "u1")
+        fields[name] = value[rows] if per_row else value
     return type(obj)(**fields)
 
 

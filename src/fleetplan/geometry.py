@@ -164,7 +164,9 @@ class PathGrid:
     ``stop`` ``(M,)`` True at nodes where the vehicle must be at rest (both ends and every cusp
     where the driving direction flips); ``piece`` ``(M-1,)`` and ``u0``, ``u1`` ``(M-1,)``: each
     grid interval's piece index and parameter range, to map arc length back onto the curve.
-    ``kappa_max`` ``(*B,)`` is the largest |curvature| seen at any node or midpoint.
+    ``kappa_max`` ``(*B,)`` is the largest |curvature| seen at any node or midpoint;
+    ``regularity`` ``(*B,)`` the smallest |B'(u)| over the nodes of every piece divided by that
+    piece's control-polygon length (a near-cusp of a piece has a regularity near 0).
     """
 
     s: FloatArray
@@ -175,6 +177,7 @@ class PathGrid:
     piece: NDArray[np.intp]
     u0: FloatArray
     u1: FloatArray
+    regularity: FloatArray
 
     @property
     def length(self) -> FloatArray:
@@ -249,7 +252,11 @@ def discretise(
     u0 = np.tile(u_nodes[:-1], n_pieces)
     u1 = np.tile(u_nodes[1:], n_pieces)
     kappa_max = np.maximum(k_node.max(axis=(-1, -2)), k_mid.max(axis=(-1, -2)))
-    return PathGrid(s, points, kappa, kappa_max, stop, piece, u0, u1)
+    legs = np.linalg.norm(np.diff(cp, axis=-2), axis=-1).sum(axis=-1)  # (*B, P)
+    d1_nodes = d1_all[..., :n, :]
+    speed_nodes = np.hypot(d1_nodes[..., 0], d1_nodes[..., 1]).min(axis=-1)  # (*B, P)
+    regularity = (speed_nodes / np.maximum(legs, 1e-12)).min(axis=-1)
+    return PathGrid(s, points, kappa, kappa_max, stop, piece, u0, u1, regularity)
 
 
 @dataclass(frozen=True)

@@ -1,18 +1,223 @@
-"""Initial routes: which pieces each vehicle's path has, and where its via-points start."""
+"""Initial routes: which pieces a vehicle's path has and where its via-points start.
+
+A vehicle whose straight line from start to goal meets no inflated obstacle (paper eqs. 18-19)
+gets one piece. Otherwise via-points are placed, and the swarm then refines their positions and
+headings together with every piece's (d1, d2):
+
+* one circle in the way: the paper's construction (Section III-B, Fig. 2, eqs. 16-22). The
+  circle is inflated to r_j + r_b; the tangent lines from the vehicle and from the goal to it
+  meet at the via-points P (one side) and Q (the other); we keep the one with the shorter route
+  S-P-G (the paper keeps the one closest to the goal; for a via-point on a tangent line both
+  rules agree in all but near-symmetric cases, where the shorter route is what a user expects);
+* anything else (polygons, several obstacles): the shortest route through a visibility graph
+  whose nodes are the corners of the inflated obstacles (circles by a circumscribed octagon,
+  polygons by shapely's mitred buffer), with the start and goal; its inner corners become the
+  via-points.
+
+A via-point's heading is the bisector of the route's directions before and after it. Obstacles
+are inflated a little more (``MARGIN``) than the vehicle radius so a smooth curve through a
+corner-hugging route still has room.
+"""
 
 from __future__ import annotations
 
+import heapq
 from typing import Any
 
 import numpy as np
+import shapely
+from numpy.typing import NDArray
 
 from fleetplan.encoding import VehicleEncoding
 from fleetplan.obstacles import ObstacleField
 
+FloatArray = NDArray[np.float64]
+
+#: Extra inflation of obstacles for route corners, as a fraction of the inflated size, plus metres.
+MARGIN_FRACTION = 0.15
+MARGIN_M = 0.02
+
 
 def initial_encodings(scenario: Any, obstacles: ObstacleField) -> list[VehicleEncoding]:
-    """One encoding per vehicle: a single piece from start to goal when nothing is in the way."""
+    """One encoding per vehicle (see the module docstring)."""
     return [
-        VehicleEncoding.direct(np.asarray(v.start, dtype=float), np.asarray(v.goal, dtype=float))
+        route_encoding(
+            np.asarray(v.start, dtype=float), np.asarray(v.goal, dtype=float), v.radius, obstacles
+        )
         for v in scenario.vehicles
     ]
+
+
+def inflated_shapes(obstacles: ObstacleField, radius: float) -> list[Any]:
+    """Shapely geometry of every obstacle grown by the vehicle radius (circles exact to 64 sides)."""
+    shapes = [
+        shapely.Point(c).buffer(r + radius, quad_segs=16)
+        for c, r in zip(obstacles.centers, obstacles.radii)
+    ]
+    shapes += [p.buffer(radius, quad_segs=16) if radius > 0 else p for p in obstacles.polygons]
+    return shapes
+
+
+def blocked(a: FloatArray, b: FloatArray, shapes: list[Any]) -> bool:
+    """Eqs. (18)-(19): does the segment a-b meet any (inflated) obstacle?"""
+    if not shapes:
+        return False
+    line = shapely.LineString([a, b])
+    return bool(np.any(shapely.intersects(line, shapes)))
+
+
+def tangent_via_points(
+    start: FloatArray, goal: FloatArray, center: FloatArray, radius: float
+) -> list[FloatArray]:
+    """The paper's via-point candidates P and Q (Fig. 2) around one circle of ``radius``.
+
+    From each of ``start`` and ``goal`` there are two tangents to the circle; the tangent on the
+    left of start->centre meets the goal's tangent on the same side of the centre line at P,
+    likewise on the right at Q. Returns those that exist (both points must lie outside the
+    circle; parallel tangents give none).
+    """
+    out = []
+    for side in (1.0, -1.0):
+        d1 = _tangent_direction(start, center, radius, side)
+        d2 = _tangent_direction(goal, center, radius, -side)
+        if d1 is None or d2 is None:
+            continue
+        # start + t d1 = goal + u d2
+        m = np.column_stack([d1, -d2])
+        if abs(np.linalg.det(m)) < 1e-9:
+            continue
+        t, u = np.linalg.solve(m, goal - start)
+        if t <= 0 or u <= 0:
+            continue
+        out.append(start + t * d1)
+    return out
+
+
+def _tangent_direction(
+    p: FloatArray, center: FloatArray, radius: float, side: float
+) -> FloatArray | None:
+    """Unit direction from p along its tangent to the circle on ``side`` (+1 left, -1 right)."""
+    v = center - p
+    dist = float(np.hypot(*v))
+    if dist <= radius:
+        return None
+    half = np.arcsin(radius / dist)
+    base = np.arctan2(v[1], v[0])
+    ang = base + side * half
+    return np.array([np.cos(ang), np.sin(ang)])
+
+
+def _corners(obstacles: ObstacleField, radius: float) -> list[FloatArray]:
+    """Route nodes: corners of every obstacle grown by radius and the margin."""
+    pts: list[FloatArray] = []
+    for c, r in zip(obstacles.centers, obstacles.radii):
+        grow = (r + radius) * (1 + MARGIN_FRACTION) + MARGIN_M
+        ring = grow / np.cos(np.pi / 8)  # circumscribed octagon
+        ang = np.arange(8) * np.pi / 4 + np.pi / 8
+        pts.extend(np.asarray(c) + ring * np.column_stack([np.cos(ang), np.sin(ang)]))
+    for poly in obstacles.polygons:
+        size = np.sqrt(max(poly.area, 1e-12))
+        grown = poly.buffer(radius + MARGIN_FRACTION * size * 0.25 + MARGIN_M, join_style="mitre")
+        pts.extend(np.asarray(grown.exterior.coords)[:-1])
+    return pts
+
+
+def visibility_route(
+    start: FloatArray, goal: FloatArray, obstacles: ObstacleField, radius: float
+) -> list[FloatArray] | None:
+    """Shortest polyline start -> goal through obstacle corners avoiding the inflated obstacles.
+
+    Returns the inner corners (possibly empty), or None when no route exists.
+    """
+    shapes = inflated_shapes(obstacles, radius)
+    nodes = [start, goal] + [p for p in _corners(obstacles, radius) if _inside_workspace(p, obstacles, radius)]
+    nodes = [p for i, p in enumerate(nodes) if i < 2 or not np.any(shapely.contains_xy(shapes, *p))]
+    pts = np.asarray(nodes)
+    n = len(pts)
+    # All node pairs as segments, tested against every inflated obstacle in one shapely call.
+    ii, jj = np.triu_indices(n, k=1)
+    lines = shapely.linestrings(np.stack([pts[ii], pts[jj]], axis=1))
+    union = shapely.union_all(shapes) if shapes else None
+    free = ~shapely.intersects(lines, union) if union is not None else np.ones(ii.size, dtype=bool)
+    # Edges grazing an obstacle's boundary exactly are allowed through a hair's shrink.
+    if union is not None:
+        shrunk = union.buffer(-1e-6)
+        free |= ~shapely.intersects(lines, shrunk) & ~shapely.crosses(lines, shrunk)
+    adj: list[list[tuple[int, float]]] = [[] for _ in range(n)]
+    length = np.linalg.norm(pts[ii] - pts[jj], axis=1)
+    for a, b, ok, w in zip(ii, jj, free, length):
+        if ok:
+            adj[a].append((b, w))
+            adj[b].append((a, w))
+    dist = np.full(n, np.inf)
+    prev = np.full(n, -1)
+    dist[0] = 0.0
+    heap = [(0.0, 0)]
+    while heap:
+        d, u = heapq.heappop(heap)
+        if d > dist[u]:
+            continue
+        if u == 1:
+            break
+        for v, w in adj[u]:
+            if d + w < dist[v]:
+                dist[v] = d + w
+                prev[v] = u
+                heapq.heappush(heap, (d + w, v))
+    if not np.isfinite(dist[1]):
+        return None
+    route = []
+    u = int(prev[1])
+    while u > 0:
+        route.append(pts[u])
+        u = int(prev[u])
+    return route[::-1]
+
+
+def _inside_workspace(p: FloatArray, obstacles: ObstacleField, radius: float) -> bool:
+    if obstacles.workspace is None:
+        return True
+    x0, y0, x1, y1 = obstacles.workspace
+    return x0 + radius <= p[0] <= x1 - radius and y0 + radius <= p[1] <= y1 - radius
+
+
+def route_encoding(
+    start: FloatArray, goal: FloatArray, radius: float, obstacles: ObstacleField
+) -> VehicleEncoding:
+    """The encoding of one vehicle: direct, or via the points of the paper / the visibility graph."""
+    shapes = inflated_shapes(obstacles, radius)
+    if not blocked(start[:2], goal[:2], shapes):
+        return VehicleEncoding.direct(start, goal)
+    hits = [k for k, s in enumerate(shapes) if shapely.intersects(shapely.LineString([start[:2], goal[:2]]), s)]
+    via: list[FloatArray] | None = None
+    if len(hits) == 1 and hits[0] < len(obstacles.radii):
+        k = hits[0]
+        r = (obstacles.radii[k] + radius) * (1 + MARGIN_FRACTION) + MARGIN_M
+        cands = tangent_via_points(start[:2], goal[:2], obstacles.centers[k], r)
+        cands = [
+            p
+            for p in cands
+            if not blocked(start[:2], p, shapes) and not blocked(p, goal[:2], shapes)
+            and _inside_workspace(p, obstacles, radius)
+        ]
+        if cands:
+            lengths = [np.hypot(*(p - start[:2])) + np.hypot(*(goal[:2] - p)) for p in cands]
+            via = [cands[int(np.argmin(lengths))]]
+    if via is None:
+        via = visibility_route(start[:2], goal[:2], obstacles, radius)
+    if not via:  # no route found: let the swarm try a direct piece (it will report the hit)
+        return VehicleEncoding.direct(start, goal)
+    points = [start[:2], *via, goal[:2]]
+    poses = []
+    for k in range(1, len(points) - 1):
+        d_in = points[k] - points[k - 1]
+        d_out = points[k + 1] - points[k]
+        u = d_in / max(np.hypot(*d_in), 1e-12) + d_out / max(np.hypot(*d_out), 1e-12)
+        heading = float(np.arctan2(u[1], u[0])) if np.hypot(*u) > 1e-9 else float(np.arctan2(d_out[1], d_out[0]))
+        poses.append([points[k][0], points[k][1], heading])
+    via_arr = np.asarray(poses, dtype=float)
+    chords = [np.hypot(*(points[k + 1] - points[k])) for k in range(len(points) - 1)]
+    half = np.array([[max(0.15 * min(chords[k], chords[k + 1]), 0.05)] * 2 + [0.6] for k in range(len(poses))])
+    return VehicleEncoding(
+        start, goal, via_arr, half, (1,) * (len(poses) + 1)
+    )
