@@ -338,7 +338,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-#: Commands registered by other modules' ``register(add)`` functions (generate, convert, batch, ...).
+#: Commands registered by other modules' ``COMMANDS`` lists (generate, convert, batch, ...).
 _EXTRA_COMMANDS: list[Callable[..., None]] = []
 
 
@@ -351,7 +351,7 @@ def _version() -> str:
 def _register_extras() -> None:
     import importlib
 
-    for name in ("fleetplan.cli_extra",):
+    for name in ("fleetplan.cli_extra", "fleetplan.generate"):
         try:
             module = importlib.import_module(name)
         except ModuleNotFoundError as exc:
