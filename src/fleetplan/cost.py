@@ -46,9 +46,11 @@ INFEASIBLE = 1.0e3
 #: millimetre radius, legal under the limits but useless to a vehicle and unresolvable by any
 #: sampled check. Straight pieces have 3 (|B'| = 3 x legs / 3 x ...), start pivots >= 0.06.
 MIN_REGULARITY = 0.05
-#: Extra separation the search asks for (m), so that the finely re-profiled final plan, whose
-#: timing differs from the search grid's by well under a millimetre, still keeps the distance.
-SEARCH_MARGIN = 2.0e-3
+#: Extra separation the search asks for (m) by default. The final plan is re-profiled on a fine
+#: grid whose timing differs from the search grid's by up to ~0.2 % (a few centimetres of
+#: position late in a long plan); the planner raises the margin and searches again when the final
+#: check still finds a pair too close (see ``fleetplan.planner.plan``).
+SEARCH_MARGIN = 1.0e-2
 
 
 @dataclass(frozen=True)
@@ -94,6 +96,7 @@ class CostSettings:
     k_nd_restricted: float = 1000.0
     k_nd_safe: float = 10.0
     window: int = 16  # samples per broad-phase window against traffic
+    margin: float = SEARCH_MARGIN  # extra separation asked for in the search (m)
 
 
 @dataclass(frozen=True)
@@ -294,7 +297,7 @@ class FleetCost:
             for j in range(i + 1, f):
                 dmin = interval_min_distance(pos[i] - pos[j]) - dev[i] - dev[j]  # (P, K-1)
                 gap = dmin - self.separation[i, j]
-                self._accumulate(gap, dmin, dt, closest, min_dist, violation)
+                self._accumulate(gap, dmin, dt, self.settings.margin, closest, min_dist, violation)
         if self.traffic is not None:
             self._against_traffic(pos, dev, k, dt, closest, min_dist, violation)
         return closest, min_dist, violation
@@ -304,13 +307,14 @@ class FleetCost:
         gap: FloatArray,
         dmin: FloatArray,
         dt: float,
+        margin: float,
         closest: FloatArray,
         min_dist: FloatArray,
         violation: FloatArray,
     ) -> None:
         np.minimum(closest, gap.min(axis=-1), out=closest)
         np.minimum(min_dist, dmin.min(axis=-1), out=min_dist)
-        deficit = np.clip(SEARCH_MARGIN - gap, 0.0, None)
+        deficit = np.clip(margin - gap, 0.0, None)
         violation += deficit.max(axis=-1) + deficit.sum(axis=-1) * dt
 
     def _against_traffic(
@@ -342,7 +346,8 @@ class FleetCost:
             if pad:
                 cand = np.concatenate([cand, np.repeat(cand[:, -1:], pad, axis=1)], axis=1)
             c_win = _window_boxes(cand, w, n_win)  # (P, n_win, 4)
-            reach = self.traffic.separation[i][None, :, None] + SEARCH_MARGIN + 1e-9
+            margin = self.settings.margin
+            reach = self.traffic.separation[i][None, :, None] + margin + 1e-9
             gap_x = np.maximum(
                 c_win[:, None, :, 0] - t_win[None, :, :, 2], t_win[None, :, :, 0] - c_win[:, None, :, 2]
             )
@@ -357,7 +362,7 @@ class FleetCost:
             rel = cand[pi[:, None], steps] - traffic[gi[:, None], steps]  # (T, w+1, 2)
             dmin = interval_min_distance(rel) - dev[i] - tdev[gi][:, None]  # (T, w)
             gap = dmin - self.traffic.separation[i][gi][:, None]
-            deficit = np.clip(SEARCH_MARGIN - gap, 0.0, None)
+            deficit = np.clip(margin - gap, 0.0, None)
             np.minimum.at(closest, pi, gap.min(axis=1))
             np.minimum.at(min_dist, pi, dmin.min(axis=1))
             violation += np.bincount(pi, deficit.sum(axis=1) * dt, minlength=violation.size)

@@ -36,6 +36,7 @@ log = logging.getLogger(__name__)
 FloatArray = NDArray[np.float64]
 
 JOINT_MAX = 4
+MARGIN_RETRIES = 2
 METHODS = ("auto", "joint", "prioritized")
 
 #: progress(stage, iteration, total, best_makespan, feasible)
@@ -163,20 +164,37 @@ def plan(
     )
 
     solo_x, solo_time = solo_optimum(ctx)
-    timing = cfg.timing == "on" or (cfg.timing == "auto" and method == "prioritized")
+    # Departure delays and speed scales: on unless switched off. Some conflicts cannot be solved
+    # by path shape alone (a head-on swap has every control point on one line).
+    timing = cfg.timing != "off"
     if timing:
         delay_max = float(max(np.max(solo_time), 1.0))
         ctx.encodings = [e.with_timing(True, delay_max) for e in ctx.encodings]
         solo_x = [np.concatenate([x, [0.0, 1.0]]) for x in solo_x]
 
-    if method == "joint":
-        best = joint_search(ctx, solo_x)
-    else:
-        from fleetplan.prioritized import prioritized_search
+    from fleetplan.prioritized import prioritized_search
 
-        best = prioritized_search(ctx, solo_x, solo_time)
-
-    result = build_plan(ctx, best, dt)
+    result = None
+    start_x = solo_x
+    for attempt in range(MARGIN_RETRIES + 1):
+        if method == "joint":
+            best = joint_search(ctx, start_x)
+        else:
+            best = prioritized_search(ctx, start_x, solo_time)
+        result = build_plan(ctx, best, dt)
+        # The fine final profiles run a little off the search grid's timing; when that alone
+        # brings a pair too close, search again from this plan asking for more room.
+        close = [v for v in result.violations if v.kind == "separation"]
+        if result.feasible or len(close) != len(result.violations) or ctx.should_stop():
+            break
+        if attempt == MARGIN_RETRIES:
+            break
+        worst = max(v.amount for v in close)
+        ctx.cost = replace(ctx.cost, margin=max(2.0 * ctx.cost.margin, 2.0 * worst + ctx.cost.margin))
+        ctx.stages["margin_retries"] = attempt + 1
+        ctx.stages["search_margin_m"] = ctx.cost.margin
+        start_x = best
+    assert result is not None
     wall = time.perf_counter() - start_clock
     lower = float(np.max(solo_time))
     info = {

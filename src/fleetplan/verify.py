@@ -660,14 +660,24 @@ def _heading_checks(track: _Track, limits: Limits, kin: _Kinematics, tol: _Tol) 
         )
     ]
     # Heading must be continuous (also across cusps) wherever the vehicle actually moves.
+    # A jump is allowed as far as the motion itself turns over the neighbouring chords: a slow
+    # vehicle on a tight (legal) curve turns a lot per sample. Where the chords reverse (a cusp)
+    # the body must not turn with them, so no allowance there.
     rest_eps = 10.0 * tol.noise + 1e-12
     jumps = np.abs(_wrap(np.diff(heading)))
     step_moving = kin.chord > rest_eps
+    d = np.diff(track.p, axis=0)
+    ang = np.arctan2(d[:, 1], d[:, 0])
+    prev_ang = np.concatenate([ang[:1], ang[:-1]])
+    next_ang = np.concatenate([ang[1:], ang[-1:]])
+    motion_turn = np.abs(_wrap(next_ang - prev_ang))
+    cusp_near = (np.abs(_wrap(ang - prev_ang)) > np.pi / 2) | (np.abs(_wrap(next_ang - ang)) > np.pi / 2)
+    allowance = np.where(cusp_near | (kin.chord <= rest_eps), 0.0, motion_turn)
     out.append(
         _upper(
             "heading.continuity",
             vid,
-            jumps[step_moving],
+            jumps[step_moving] - allowance[step_moving],
             HEADING_JUMP_MAX,
             0.0,
             kin.t_mid[step_moving],
