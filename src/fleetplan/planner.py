@@ -35,7 +35,7 @@ from fleetplan.swarm import SwarmSettings, minimise
 log = logging.getLogger(__name__)
 FloatArray = NDArray[np.float64]
 
-JOINT_MAX = 4
+JOINT_MAX = 3
 MARGIN_RETRIES = 2
 METHODS = ("auto", "joint", "prioritized")
 

@@ -39,13 +39,70 @@ MARGIN_M = 0.02
 
 
 def initial_encodings(scenario: Any, obstacles: ObstacleField) -> list[VehicleEncoding]:
-    """One encoding per vehicle (see the module docstring)."""
-    return [
+    """One encoding per vehicle (see the module docstring).
+
+    Head-on pairs: a single cubic whose start and goal headings lie along its chord cannot leave
+    that line, whatever (d1, d2), and two vehicles driving opposite ways along (nearly) one line
+    cannot pass by waiting either. Such a vehicle gets a via-point at its midpoint moved to its
+    right by the separation (both keep right, as on a road), which the swarm then refines.
+    """
+    encodings = [
         route_encoding(
             np.asarray(v.start, dtype=float), np.asarray(v.goal, dtype=float), v.radius, obstacles
         )
         for v in scenario.vehicles
     ]
+    sep = scenario.separation_matrix()
+    for i in head_on_vehicles(scenario, encodings, sep):
+        encodings[i] = keep_right_encoding(encodings[i], float(sep[i].max(initial=0.0)), obstacles)
+    return encodings
+
+
+def _straight(enc: VehicleEncoding, tol: float = 0.05) -> bool:
+    chord = enc.goal[:2] - enc.start[:2]
+    if enc.n_via or np.hypot(*chord) < 1e-9:
+        return False
+    ang = np.arctan2(chord[1], chord[0])
+    return bool(
+        abs(np.angle(np.exp(1j * (enc.start[2] - ang)))) < tol
+        and abs(np.angle(np.exp(1j * (enc.goal[2] - ang)))) < tol
+    )
+
+
+def head_on_vehicles(scenario: Any, encodings: list[VehicleEncoding], sep: FloatArray) -> list[int]:
+    """Vehicles on a straight single piece that meet another one head-on along its line."""
+    out = []
+    n = len(encodings)
+    for i in range(n):
+        if not _straight(encodings[i]):
+            continue
+        a0, a1 = encodings[i].start[:2], encodings[i].goal[:2]
+        da = (a1 - a0) / np.hypot(*(a1 - a0))
+        for j in range(n):
+            if j == i:
+                continue
+            b0, b1 = encodings[j].start[:2], encodings[j].goal[:2]
+            db = b1 - b0
+            if np.hypot(*db) < 1e-9 or np.dot(da, db / np.hypot(*db)) > -0.5:
+                continue
+            near = shapely.LineString([a0, a1]).distance(shapely.LineString([b0, b1]))
+            if near < sep[i, j] + 1e-9:
+                out.append(i)
+                break
+    return out
+
+
+def keep_right_encoding(enc: VehicleEncoding, offset: float, obstacles: ObstacleField) -> VehicleEncoding:
+    """Two pieces through the midpoint moved ``offset`` to the right of the travel direction."""
+    a0, a1 = enc.start[:2], enc.goal[:2]
+    chord = a1 - a0
+    length = float(np.hypot(*chord))
+    heading = float(np.arctan2(chord[1], chord[0]))
+    right = np.array([np.sin(heading), -np.cos(heading)])
+    mid = 0.5 * (a0 + a1) + min(offset, 0.45 * length) * right
+    via = np.array([[mid[0], mid[1], heading]])
+    half = np.array([[0.3 * length, 0.3 * length, 0.8]])
+    return VehicleEncoding(enc.start, enc.goal, via, half, (1, 1), enc.timing, enc.delay_max)
 
 
 def inflated_shapes(obstacles: ObstacleField, radius: float) -> list[Any]:
