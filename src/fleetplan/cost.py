@@ -96,7 +96,8 @@ class CostSettings:
     k_nd_restricted: float = 1000.0
     k_nd_safe: float = 10.0
     window: int = 16  # samples per broad-phase window against traffic
-    margin: float = SEARCH_MARGIN  # extra separation asked for in the search (m)
+    margin: float = SEARCH_MARGIN  # extra separation and clearance asked for in the search (m)
+    curvature_margin: float = 0.02  # the search keeps curvature below (1 - this) x curvature_max
 
 
 @dataclass(frozen=True)
@@ -243,14 +244,19 @@ class FleetCost:
         finish = np.stack([d + prof.duration / s for _, prof, d, s in parts], axis=1)  # (P, F)
         violation = np.zeros(p)
         for (grid, prof, _, _), spec in zip(parts, self.specs):
-            bad_curv = ~prof.curvature_ok
+            # The fine final grid sees curvature peaks between the search nodes: keep a margin.
+            kmax = spec.curvature_max * (1.0 - self.settings.curvature_margin)
+            bad_curv = grid.kappa_max > kmax
             if np.any(bad_curv):
-                excess = (grid.kappa_max - spec.curvature_max) / spec.curvature_max
+                excess = (grid.kappa_max - kmax) / kmax
                 violation += np.where(bad_curv, np.nan_to_num(excess, posinf=INFEASIBLE), 0.0)
             violation += np.where(np.isfinite(prof.duration), 0.0, INFEASIBLE)
             violation += 10.0 * np.clip(MIN_REGULARITY - grid.regularity, 0.0, None)
             if not self.obstacles.empty:
-                violation += self.obstacles.clearance(grid.points, spec.radius).violation
+                # The same margin as for separation: the search polyline cuts curves by up to
+                # K ds^2 / 8 between its nodes, the final samples do not.
+                margin = self.settings.margin
+                violation += self.obstacles.clearance(grid.points, spec.radius + margin).violation
         finite = np.where(np.isfinite(finish), finish, np.nan)
         makespan = finish.max(axis=1)
         horizon = float(np.nanmax(finite)) if np.any(np.isfinite(finite)) else 0.0

@@ -131,6 +131,11 @@ class ObstacleField:
             which = np.where(better, -1, which)
         overlap = np.clip(-per_node, 0.0, None)
         violation = overlap.max(axis=-1) + overlap.mean(axis=-1)
+        if self.polygons:
+            # Nodes can straddle a polygon corner; the whole polyline is tested too.
+            lines = shapely.linestrings(points)
+            for poly in self.polygons:
+                violation += np.clip(radius - shapely.distance(poly, lines), 0.0, None)
         worst_node = per_node.argmin(axis=-1)
         worst = per_node[np.arange(r), worst_node]
         return Clearance(violation, worst, worst_node, which[np.arange(r), worst_node])

@@ -37,6 +37,7 @@ FloatArray = NDArray[np.float64]
 
 JOINT_MAX = 3
 MARGIN_RETRIES = 2
+REPAIRABLE = ("separation", "obstacle", "workspace", "curvature")
 METHODS = ("auto", "joint", "prioritized")
 
 #: progress(stage, iteration, total, best_makespan, feasible)
@@ -184,13 +185,18 @@ def plan(
         result = build_plan(ctx, best, dt)
         # The fine final profiles run a little off the search grid's timing; when that alone
         # brings a pair too close, search again from this plan asking for more room.
-        close = [v for v in result.violations if v.kind == "separation"]
+        # Small misses of separation, clearance or curvature_max come from the same source.
+        close = [v for v in result.violations if v.kind in REPAIRABLE and v.amount < 0.25]
         if result.feasible or len(close) != len(result.violations) or ctx.should_stop():
             break
         if attempt == MARGIN_RETRIES:
             break
-        worst = max(v.amount for v in close)
-        ctx.cost = replace(ctx.cost, margin=max(2.0 * ctx.cost.margin, 2.0 * worst + ctx.cost.margin))
+        worst = max((v.amount for v in close if v.kind != "curvature"), default=0.0)
+        ctx.cost = replace(
+            ctx.cost,
+            margin=max(2.0 * ctx.cost.margin, 2.0 * worst + ctx.cost.margin),
+            curvature_margin=min(2.0 * ctx.cost.curvature_margin, 0.2),
+        )
         ctx.stages["margin_retries"] = attempt + 1
         ctx.stages["search_margin_m"] = ctx.cost.margin
         start_x = best
