@@ -225,26 +225,62 @@ def plan(
 def solo_optimum(ctx: SearchContext) -> tuple[list[FloatArray], FloatArray]:
     """Best decision vector and finish time of every vehicle alone (no other vehicles).
 
-    The search runs on a grid twice as fine as the fleet search (one vehicle is cheap); the
-    time reported is that of the found path on the fine final grid, the same measure as the
+    Each route shape of :func:`fleetplan.routing.candidate_encodings` is searched (forward
+    only, or with reverse gear also backing out and in) and the best one becomes the vehicle's
+    encoding. The search runs on a grid twice as fine as the fleet search (one vehicle is cheap);
+    the time reported is that of the found path on the fine final grid, the same measure as the
     plan's finish times.
     """
+    from fleetplan.routing import candidate_encodings
+
     xs: list[FloatArray] = []
     times = np.zeros(len(ctx.specs))
     fine = replace(ctx.cost, nodes_per_piece=2 * ctx.cost.nodes_per_piece)
+    shapes = []
     for i in range(len(ctx.specs)):
-        fc = FleetCost(
-            [ctx.specs[i]], [ctx.encodings[i]], np.zeros((1, 1)), ctx.obstacles, fine
-        )
-        if fc.dim == 2:
-            x, _ = _zoom_grid(fc)
+        best: tuple[float, FloatArray, VehicleEncoding] | None = None
+        cands = candidate_encodings(ctx.scenario, ctx.obstacles, i)
+        if len(cands) == 1 and cands[0].dim == 2:
+            fc = FleetCost([ctx.specs[i]], cands, np.zeros((1, 1)), ctx.obstacles, fine)
+            x, cost = _zoom_grid(fc)
             ctx.evaluations += fc.evaluations
+            best = (cost, x, cands[0])
         else:
-            settings = replace(ctx.swarm, particles=max(ctx.swarm.particles, 20), iterations=40)
-            x, _ = ctx.run_swarm(fc, f"solo {ctx.specs[i].id}", fc.initial()[None], settings)
-        xs.append(x)
-        times[i] = vehicle_plans(ctx, [x], only=[i])[0].finish
+            best = _successive_halving(ctx, i, cands, fine)
+        assert best is not None
+        ctx.encodings[i] = best[2]
+        shapes.append("".join("F" if d > 0 else "R" for d in best[2].directions))
+        xs.append(best[1])
+        times[i] = vehicle_plans(ctx, [best[1]], only=[i])[0].finish
+    ctx.stages["route_shapes"] = dict(zip((s.id for s in ctx.specs), shapes))
     return xs, times
+
+
+def _successive_halving(
+    ctx: SearchContext, i: int, cands: list[VehicleEncoding], settings: CostSettings
+) -> tuple[float, FloatArray, VehicleEncoding]:
+    """Solo swarms over several route shapes: short runs for all, longer for the better half.
+
+    Rounds of 10, 20 and 40 iterations; after each round the worse half of the shapes is
+    dropped, each survivor continuing from its best particle.
+    """
+    alive = [(enc, FleetCost([ctx.specs[i]], [enc], np.zeros((1, 1)), ctx.obstacles, settings)) for enc in cands]
+    starts = [fc.initial() for _, fc in alive]
+    results: list[tuple[float, FloatArray, VehicleEncoding]] = []
+    for rnd, iters in enumerate((10, 20, 40)):
+        swarm = replace(ctx.swarm, particles=max(ctx.swarm.particles, 20), iterations=iters)
+        results = []
+        for (enc, fc), x0 in zip(alive, starts):
+            x, cost = ctx.run_swarm(fc, f"alone {ctx.specs[i].id}", x0[None], swarm)
+            results.append((cost, x, enc))
+        order = np.argsort([r[0] for r in results], kind="stable")
+        keep = order[: max(1, (len(order) + 1) // 2)] if rnd < 2 else order
+        alive = [alive[k] for k in keep]
+        starts = [results[k][1] for k in keep]
+        results = [results[k] for k in keep]
+        if len(alive) == 1 and rnd >= 1:
+            break
+    return min(results, key=lambda r: r[0])
 
 
 def _zoom_grid(

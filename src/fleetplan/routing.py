@@ -278,3 +278,90 @@ def route_encoding(
     return VehicleEncoding(
         start, goal, via_arr, half, (1,) * (len(poses) + 1)
     )
+
+
+def _wrap(a: float) -> float:
+    return float(np.mod(a + np.pi, 2.0 * np.pi) - np.pi)
+
+
+def _leg(a: FloatArray, b: FloatArray, radius: float, obstacles: ObstacleField, direction: int) -> VehicleEncoding:
+    """A forward route from pose a to pose b; for a reverse leg, the route of the mirrored motion."""
+    if direction > 0:
+        return route_encoding(a, b, radius, obstacles)
+    # Driving backwards from a to b traces the same curve as driving forwards with both headings
+    # turned by pi; route that, then give the via-points their body headings back.
+    flip = np.array([0.0, 0.0, np.pi])
+    enc = route_encoding(a + flip, b + flip, radius, obstacles)
+    via = enc.via.copy()
+    if len(via):
+        via[:, 2] = np.mod(via[:, 2] + 2 * np.pi, 2 * np.pi) - np.pi
+    return VehicleEncoding(a, b, via, enc.via_half_width, (-1,) * enc.pieces)
+
+
+def _chain(poses: list[FloatArray], directions: list[int], radius: float, obstacles: ObstacleField) -> VehicleEncoding:
+    """Legs between consecutive poses (cusps where the direction flips), joined into one encoding."""
+    via: list[FloatArray] = []
+    half: list[FloatArray] = []
+    dirs: list[int] = []
+    for k, d in enumerate(directions):
+        leg = _leg(poses[k], poses[k + 1], radius, obstacles, d)
+        via.extend(leg.via)
+        half.extend(leg.via_half_width)
+        dirs.extend(leg.directions)
+        if k + 1 < len(directions):
+            via.append(poses[k + 1])
+            span = float(np.hypot(*(poses[k + 1][:2] - poses[k][:2])))
+            half.append(np.array([0.5 * span, 0.5 * span, 1.2]))
+    return VehicleEncoding(
+        poses[0], poses[-1], np.asarray(via, dtype=float).reshape(-1, 3),
+        np.asarray(half, dtype=float).reshape(-1, 3), tuple(dirs),
+    )
+
+
+def _arc(pose: FloatArray, travel: float, radius: float, turn: float) -> FloatArray:
+    """Pose reached by driving an arc of ``radius`` through ``turn`` rad (left > 0) along ``travel``.
+
+    ``travel`` is the direction of motion (the body heading, or it plus pi when reversing);
+    ``turn = 0`` drives straight for ``radius`` metres. The body heading turns with the motion.
+    """
+    p = pose[:2]
+    if turn == 0.0:
+        q = p + radius * np.array([np.cos(travel), np.sin(travel)])
+        return np.array([q[0], q[1], pose[2]])
+    side = np.sign(turn)
+    normal = np.array([-np.sin(travel), np.cos(travel)]) * side
+    centre = p + radius * normal
+    rel = p - centre
+    c, s_ = np.cos(turn), np.sin(turn)
+    q = centre + np.array([c * rel[0] - s_ * rel[1], s_ * rel[0] + c * rel[1]])
+    return np.array([q[0], q[1], _wrap(pose[2] + turn)])
+
+
+def candidate_encodings(scenario: Any, obstacles: ObstacleField, i: int) -> list[VehicleEncoding]:
+    """Every route shape the solo search tries for vehicle i.
+
+    Forward only, unless ``allow_reverse``: then also backing out of the start, backing into the
+    goal, both, and reversing all the way (a forklift leaving and entering bays). A cusp starts
+    where a reversing arc of the turning radius (1 / curvature_max, or twice the vehicle radius)
+    through a quarter turn left or right, or a straight back-up of that length, ends; for backing
+    in, the same from the goal forwards. The swarm moves the cusps from there.
+    """
+    v = scenario.vehicles[i]
+    start = np.asarray(v.start, dtype=float)
+    goal = np.asarray(v.goal, dtype=float)
+    first = route_encoding(start, goal, v.radius, obstacles)
+    lim = scenario.vehicle_limits(i)
+    if not lim.allow_reverse:
+        return [first]
+    r_turn = 1.0 / lim.curvature_max if lim.curvature_max else max(2.0 * v.radius, 0.5)
+    turns = (0.5 * np.pi, -0.5 * np.pi, 0.0)
+    # Backing out: reverse from the start (travel = heading + pi).
+    outs = [_arc(start, start[2] + np.pi, r_turn * 1.05, t) for t in turns]
+    # Backing in: the reverse leg into the goal, traced back in time, runs forward from the goal.
+    ins = [_arc(goal, goal[2], r_turn * 1.05, -t) for t in turns]
+    ins = [np.array([q[0], q[1], q[2]]) for q in ins]
+    cands = [first, _chain([start, goal], [-1], v.radius, obstacles)]
+    cands += [_chain([start, c, goal], [-1, 1], v.radius, obstacles) for c in outs]
+    cands += [_chain([start, c, goal], [1, -1], v.radius, obstacles) for c in ins]
+    cands += [_chain([start, a, b, goal], [-1, 1, -1], v.radius, obstacles) for a in outs[:2] for b in ins[:2]]
+    return cands
