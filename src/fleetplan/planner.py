@@ -37,6 +37,7 @@ FloatArray = NDArray[np.float64]
 
 JOINT_MAX = 3
 MARGIN_RETRIES = 2
+CHORD_DEVIATION = 2.0e-3  # m, see search_step
 REPAIRABLE = ("separation", "obstacle", "workspace", "curvature")
 METHODS = ("auto", "joint", "prioritized")
 
@@ -152,7 +153,7 @@ def plan(
         cost=CostSettings(
             kind=cfg.cost,
             nodes_per_piece=cfg.nodes_per_piece,
-            dt_check=cfg.dt_check,
+            dt_check=search_step(cfg.dt_check, specs),
             k_t=cfg.k_t,
             k_nd_restricted=cfg.k_nd_restricted,
             k_nd_safe=cfg.k_nd_safe,
@@ -219,6 +220,17 @@ def plan(
         **ctx.stages,
     }
     return replace(result, planner=info)
+
+
+def search_step(dt_check: float, specs: list[VehicleSpec], deviation: float = CHORD_DEVIATION) -> float:
+    """Time step of the search's separation check (s): ``dt_check`` or coarser.
+
+    Between two samples the check takes each vehicle along its chord and subtracts the bound
+    a_max dt^2 / 8 on its distance from the chord, so any step is safe; the step is widened as
+    long as that bound stays under ``deviation`` (m), because sampling cost grows with 1/dt.
+    """
+    a_max = max((s.a_bound for s in specs), default=1.0)
+    return float(max(dt_check, min(0.1, np.sqrt(8.0 * deviation / a_max))))
 
 
 # -- step 1: every vehicle alone ---------------------------------------------------------------
