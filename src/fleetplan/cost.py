@@ -243,7 +243,8 @@ class FleetCost:
         parts = self.profiles(x)
         finish = np.stack([d + prof.duration / s for _, prof, d, s in parts], axis=1)  # (P, F)
         violation = np.zeros(p)
-        for (grid, prof, _, _), spec in zip(parts, self.specs):
+        cps = [enc.decode(x[:, sl])[0] for enc, sl in zip(self.encodings, self.slices)] if not self.obstacles.empty else []
+        for k, ((grid, prof, _, _), spec) in enumerate(zip(parts, self.specs)):
             # The fine final grid sees curvature peaks between the search nodes: keep a margin.
             kmax = spec.curvature_max * (1.0 - self.settings.curvature_margin)
             bad_curv = grid.kappa_max > kmax
@@ -256,7 +257,8 @@ class FleetCost:
                 # The same margin as for separation: the search polyline cuts curves by up to
                 # K ds^2 / 8 between its nodes, the final samples do not.
                 margin = self.settings.margin
-                violation += self.obstacles.clearance(grid.points, spec.radius + margin).violation
+                clr = self.obstacles.clearance(grid.points, spec.radius + margin, cps[k])
+                violation += clr.violation
         finite = np.where(np.isfinite(finish), finish, np.nan)
         makespan = finish.max(axis=1)
         horizon = float(np.nanmax(finite)) if np.any(np.isfinite(finite)) else 0.0

@@ -29,6 +29,38 @@ def segment_point_distance(a: FloatArray, b: FloatArray, c: FloatArray) -> Float
     return np.linalg.norm(c - closest, axis=-1)
 
 
+_HULL_EDGES = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
+_HULL_TRIANGLES = ((0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3))
+
+
+def hull_distance(control_points: FloatArray, centers: FloatArray) -> FloatArray:
+    """Distance from points to the convex hull of each cubic's control points (0 inside).
+
+    ``control_points`` ``(..., 4, 2)``, ``centers`` ``(C, 2)`` -> ``(..., C)``. A Bezier piece lies
+    inside the convex hull of its control points (the property the paper uses in Section III-B),
+    so a circle farther than its radius from the hull cannot touch the piece. The hull of four
+    points is the union of the four triangles they span, and its boundary lies on the six segments
+    between them.
+    """
+    cp = control_points[..., None, :, :]  # (..., 1, 4, 2)
+    c = centers
+    d = np.full(cp.shape[:-3] + (len(c),), np.inf)
+    for i, j in _HULL_EDGES:
+        d = np.minimum(d, segment_point_distance(cp[..., i, :], cp[..., j, :], c))
+    inside = np.zeros(d.shape, dtype=bool)
+    for i, j, k in _HULL_TRIANGLES:
+        a, b, e = cp[..., i, :], cp[..., j, :], cp[..., k, :]
+        s1 = _cross(b - a, c - a)
+        s2 = _cross(e - b, c - b)
+        s3 = _cross(a - e, c - e)
+        inside |= ((s1 >= 0) & (s2 >= 0) & (s3 >= 0)) | ((s1 <= 0) & (s2 <= 0) & (s3 <= 0))
+    return np.where(inside, 0.0, d)
+
+
+def _cross(u: FloatArray, v: FloatArray) -> FloatArray:
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
 @dataclass(frozen=True)
 class Clearance:
     """Per-path result of a clearance test, batch ``(R,)``.
@@ -93,19 +125,22 @@ class ObstacleField:
             return self.index_of_circle[code]
         return self.index_of_polygon[code - len(self.radii)]
 
-    def clearance(self, points: FloatArray, radius: float) -> Clearance:
-        """Clearance of paths through ``points`` ``(R, M, 2)`` for a disc of ``radius`` (m)."""
+    def clearance(
+        self, points: FloatArray, radius: float, control_points: FloatArray | None = None
+    ) -> Clearance:
+        """Clearance of paths through ``points`` ``(R, M, 2)`` for a disc of ``radius`` (m).
+
+        With ``control_points`` ``(R, P, 4, 2)`` (the pieces the M = P (n - 1) + 1 nodes were
+        taken from), a circle whose distance from a piece's control hull exceeds its grown radius
+        is skipped for that piece: exact distances are computed only where the hull comes close.
+        """
         r, m, _ = points.shape
         per_node = np.full((r, m), np.inf)
         which = np.full((r, m), -2, dtype=np.intp)
         if len(self.radii):
             # Segment between consecutive nodes against each centre: a path that crosses a small
             # circle between two nodes is still caught.
-            a = points[:, :-1, None, :]
-            b = points[:, 1:, None, :]
-            d = segment_point_distance(a, b, self.centers[None, None]) - self.radii - radius
-            seg = d.min(axis=-1)  # (R, M-1)
-            seg_which = d.argmin(axis=-1)
+            seg, seg_which = self._circle_segments(points, radius, control_points)
             node = np.full((r, m), np.inf)
             node_which = np.zeros((r, m), dtype=np.intp)
             node[:, :-1], node_which[:, :-1] = seg, seg_which
@@ -139,6 +174,37 @@ class ObstacleField:
         worst_node = per_node.argmin(axis=-1)
         worst = per_node[np.arange(r), worst_node]
         return Clearance(violation, worst, worst_node, which[np.arange(r), worst_node])
+
+    def _circle_segments(
+        self, points: FloatArray, radius: float, control_points: FloatArray | None
+    ) -> tuple[FloatArray, NDArray[np.intp]]:
+        """Smallest clearance of each node segment to any circle, and which: ``(R, M-1)`` each."""
+        r, m, _ = points.shape
+        reach = self.radii + radius
+        if control_points is None:
+            a = points[:, :-1, None, :]
+            b = points[:, 1:, None, :]
+            d = segment_point_distance(a, b, self.centers[None, None]) - reach
+            return d.min(axis=-1), d.argmin(axis=-1)
+        pieces = control_points.shape[-3]
+        n = (m - 1) // pieces + 1
+        near = hull_distance(control_points, self.centers) < reach  # (R, P, C)
+        seg = np.full((r, m - 1), np.inf)
+        seg_which = np.zeros((r, m - 1), dtype=np.intp)
+        rows, piece, circ = np.nonzero(near)
+        if rows.size:
+            idx = piece[:, None] * (n - 1) + np.arange(n - 1)[None, :]  # (T, n-1) segments
+            a = points[rows[:, None], idx]
+            b = points[rows[:, None], idx + 1]
+            d = segment_point_distance(a, b, self.centers[circ][:, None, :]) - reach[circ][:, None]
+            flat = (rows[:, None] * (m - 1) + idx).ravel()
+            best = np.full(r * (m - 1), np.inf)
+            np.minimum.at(best, flat, d.ravel())
+            seg = best.reshape(r, m - 1)
+            # Which circle: the one achieving the minimum (ties: any).
+            hit = d.ravel() <= best[flat]
+            seg_which.ravel()[flat[hit]] = np.repeat(circ, n - 1)[hit]
+        return seg, seg_which
 
     def polygon_hits(self, points: FloatArray, radius: float) -> NDArray[np.bool_]:
         """Whether the polyline through ``points`` ``(R, M, 2)`` passes within ``radius`` of a polygon.

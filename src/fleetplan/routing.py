@@ -29,7 +29,7 @@ import shapely
 from numpy.typing import NDArray
 
 from fleetplan.encoding import VehicleEncoding
-from fleetplan.obstacles import ObstacleField
+from fleetplan.obstacles import ObstacleField, segment_point_distance
 
 FloatArray = NDArray[np.float64]
 
@@ -179,6 +179,114 @@ def _corners(obstacles: ObstacleField, radius: float) -> list[FloatArray]:
     return pts
 
 
+class Router:
+    """Visibility graph over the corners of the obstacles grown for one vehicle radius.
+
+    Corner-to-corner edges are computed once (circles in closed form, polygons with shapely, all
+    segments in one call); a query adds only the edges from its start and goal. Segment tests
+    against circles use the distance from the centre to the segment, with a hair of tolerance so
+    that edges tangent to a grown circle are allowed.
+    """
+
+    def __init__(self, obstacles: ObstacleField, radius: float) -> None:
+        self.obstacles = obstacles
+        self.radius = radius
+        self.centers = obstacles.centers
+        self.reach = obstacles.radii + radius
+        self.polys = [p.buffer(radius, quad_segs=16) if radius > 0 else p for p in obstacles.polygons]
+        for poly in self.polys:
+            shapely.prepare(poly)
+        corners = [p for p in _corners(obstacles, radius) if _inside_workspace(p, obstacles, radius)]
+        pts = np.asarray(corners, dtype=float).reshape(-1, 2)
+        pts = pts[~self.inside(pts)] if len(pts) else pts
+        self.nodes = pts
+        n = len(pts)
+        ii, jj = np.triu_indices(n, k=1)
+        free = self.segments_free(pts[ii], pts[jj]) if n > 1 else np.zeros(0, dtype=bool)
+        self.adj: list[list[tuple[int, float]]] = [[] for _ in range(n)]
+        lengths = np.linalg.norm(pts[ii] - pts[jj], axis=1) if n > 1 else np.zeros(0)
+        for a, b, ok, w in zip(ii[free], jj[free], free[free], lengths[free]):
+            self.adj[a].append((int(b), float(w)))
+            self.adj[b].append((int(a), float(w)))
+
+    def inside(self, pts: FloatArray) -> NDArray[np.bool_]:
+        """Points ``(N, 2)`` strictly inside a grown obstacle."""
+        hit = np.zeros(len(pts), dtype=bool)
+        if len(self.reach):
+            d = np.linalg.norm(pts[:, None, :] - self.centers[None], axis=-1)
+            hit |= np.any(d < self.reach[None] * (1 - 1e-9), axis=1)
+        for poly in self.polys:
+            hit |= shapely.contains_xy(poly, pts[:, 0], pts[:, 1])
+        return hit
+
+    def segments_free(self, a: FloatArray, b: FloatArray) -> NDArray[np.bool_]:
+        """Which segments a-b ``(E, 2)`` miss every grown obstacle (eqs. 18-19, vectorised)."""
+        free = np.ones(len(a), dtype=bool)
+        if len(self.reach):
+            for k in range(len(self.reach)):  # one centre at a time keeps memory at O(E)
+                d = segment_point_distance(a, b, self.centers[k][None])
+                free &= d >= self.reach[k] * (1 - 1e-6)
+        if self.polys and np.any(free):
+            idx = np.flatnonzero(free)
+            lines = shapely.linestrings(np.stack([a[idx], b[idx]], axis=1))
+            for poly in self.polys:
+                hit = shapely.intersects(lines, poly) & ~shapely.touches(lines, poly)
+                free[idx[hit]] = False
+        return free
+
+    def route(self, start: FloatArray, goal: FloatArray) -> list[FloatArray] | None:
+        """Inner corners of the shortest free polyline start -> goal, or None when none exists."""
+        n = len(self.nodes)
+        if self.segments_free(start[None], goal[None])[0]:
+            return []
+        ends = np.stack([start, goal])
+        dist = np.full(n + 2, np.inf)
+        prev = np.full(n + 2, -1)
+        extra: list[list[tuple[int, float]]] = [[] for _ in range(n + 2)]
+        if n:
+            for e, idx in ((0, n), (1, n + 1)):
+                ok = self.segments_free(np.repeat(ends[e][None], n, axis=0), self.nodes)
+                w = np.linalg.norm(self.nodes - ends[e], axis=1)
+                for k in np.flatnonzero(ok):
+                    extra[idx].append((int(k), float(w[k])))
+                    extra[int(k)].append((idx, float(w[k])))
+        dist[n] = 0.0
+        heap = [(0.0, n)]
+        while heap:
+            d, u = heapq.heappop(heap)
+            if d > dist[u]:
+                continue
+            if u == n + 1:
+                break
+            for v, w in (self.adj[u] if u < n else []) + extra[u]:
+                if d + w < dist[v]:
+                    dist[v] = d + w
+                    prev[v] = u
+                    heapq.heappush(heap, (d + w, v))
+        if not np.isfinite(dist[n + 1]):
+            return None
+        out = []
+        u = int(prev[n + 1])
+        while u != n and u >= 0:
+            out.append(self.nodes[u].copy())
+            u = int(prev[u])
+        return out[::-1]
+
+
+_ROUTERS: dict[tuple[int, float], Router] = {}
+
+
+def router_for(obstacles: ObstacleField, radius: float) -> Router:
+    """The :class:`Router` of these obstacles and radius, built once per planning run."""
+    key = (id(obstacles), float(radius))
+    r = _ROUTERS.get(key)
+    if r is None or r.obstacles is not obstacles:
+        if len(_ROUTERS) > 16:
+            _ROUTERS.clear()
+        r = _ROUTERS[key] = Router(obstacles, radius)
+    return r
+
+
 def visibility_route(
     start: FloatArray, goal: FloatArray, obstacles: ObstacleField, radius: float
 ) -> list[FloatArray] | None:
@@ -186,49 +294,7 @@ def visibility_route(
 
     Returns the inner corners (possibly empty), or None when no route exists.
     """
-    shapes = inflated_shapes(obstacles, radius)
-    nodes = [start, goal] + [p for p in _corners(obstacles, radius) if _inside_workspace(p, obstacles, radius)]
-    nodes = [p for i, p in enumerate(nodes) if i < 2 or not np.any(shapely.contains_xy(shapes, *p))]
-    pts = np.asarray(nodes)
-    n = len(pts)
-    # All node pairs as segments, tested against every inflated obstacle in one shapely call.
-    ii, jj = np.triu_indices(n, k=1)
-    lines = shapely.linestrings(np.stack([pts[ii], pts[jj]], axis=1))
-    union = shapely.union_all(shapes) if shapes else None
-    free = ~shapely.intersects(lines, union) if union is not None else np.ones(ii.size, dtype=bool)
-    # Edges grazing an obstacle's boundary exactly are allowed through a hair's shrink.
-    if union is not None:
-        shrunk = union.buffer(-1e-6)
-        free |= ~shapely.intersects(lines, shrunk) & ~shapely.crosses(lines, shrunk)
-    adj: list[list[tuple[int, float]]] = [[] for _ in range(n)]
-    length = np.linalg.norm(pts[ii] - pts[jj], axis=1)
-    for a, b, ok, w in zip(ii, jj, free, length):
-        if ok:
-            adj[a].append((b, w))
-            adj[b].append((a, w))
-    dist = np.full(n, np.inf)
-    prev = np.full(n, -1)
-    dist[0] = 0.0
-    heap = [(0.0, 0)]
-    while heap:
-        d, u = heapq.heappop(heap)
-        if d > dist[u]:
-            continue
-        if u == 1:
-            break
-        for v, w in adj[u]:
-            if d + w < dist[v]:
-                dist[v] = d + w
-                prev[v] = u
-                heapq.heappush(heap, (d + w, v))
-    if not np.isfinite(dist[1]):
-        return None
-    route = []
-    u = int(prev[1])
-    while u > 0:
-        route.append(pts[u])
-        u = int(prev[u])
-    return route[::-1]
+    return router_for(obstacles, radius).route(np.asarray(start, float), np.asarray(goal, float))
 
 
 def _inside_workspace(p: FloatArray, obstacles: ObstacleField, radius: float) -> bool:
@@ -242,20 +308,28 @@ def route_encoding(
     start: FloatArray, goal: FloatArray, radius: float, obstacles: ObstacleField
 ) -> VehicleEncoding:
     """The encoding of one vehicle: direct, or via the points of the paper / the visibility graph."""
-    shapes = inflated_shapes(obstacles, radius)
-    if not blocked(start[:2], goal[:2], shapes):
+    router = router_for(obstacles, radius)
+
+    def clear(a: FloatArray, b: FloatArray) -> bool:
+        return bool(router.segments_free(np.asarray(a)[None], np.asarray(b)[None])[0])
+
+    if clear(start[:2], goal[:2]):
         return VehicleEncoding.direct(start, goal)
-    hits = [k for k, s in enumerate(shapes) if shapely.intersects(shapely.LineString([start[:2], goal[:2]]), s)]
     via: list[FloatArray] | None = None
-    if len(hits) == 1 and hits[0] < len(obstacles.radii):
-        k = hits[0]
+    d_line = segment_point_distance(start[None, :2], goal[None, :2], obstacles.centers)  # (C,)
+    circle_hits = [int(k) for k in np.flatnonzero(d_line < obstacles.radii + radius)]
+    poly_hits = [
+        k for k, poly in enumerate(router.polys)
+        if shapely.intersects(shapely.LineString([start[:2], goal[:2]]), poly)
+    ]
+    if len(circle_hits) == 1 and not poly_hits:
+        k = circle_hits[0]
         r = (obstacles.radii[k] + radius) * (1 + MARGIN_FRACTION) + MARGIN_M
         cands = tangent_via_points(start[:2], goal[:2], obstacles.centers[k], r)
         cands = [
             p
             for p in cands
-            if not blocked(start[:2], p, shapes) and not blocked(p, goal[:2], shapes)
-            and _inside_workspace(p, obstacles, radius)
+            if clear(start[:2], p) and clear(p, goal[:2]) and _inside_workspace(p, obstacles, radius)
         ]
         if cands:
             lengths = [np.hypot(*(p - start[:2])) + np.hypot(*(goal[:2] - p)) for p in cands]
