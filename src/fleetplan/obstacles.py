@@ -21,12 +21,14 @@ def segment_point_distance(a: FloatArray, b: FloatArray, c: FloatArray) -> Float
     """Distance from segments [a, b] to points c; broadcasting ``(..., 2)`` -> ``(...)``."""
     ab = b - a
     ac = c - a
-    denom = (ab * ab).sum(axis=-1)
+    denom = ab[..., 0] * ab[..., 0] + ab[..., 1] * ab[..., 1]
+    dot = ac[..., 0] * ab[..., 0] + ac[..., 1] * ab[..., 1]
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(denom > 0, (ac * ab).sum(axis=-1) / denom, 0.0)
+        t = np.where(denom > 0, dot / denom, 0.0)
     t = np.clip(t, 0.0, 1.0)
-    closest = a + t[..., None] * ab
-    return np.linalg.norm(c - closest, axis=-1)
+    dx = c[..., 0] - (a[..., 0] + t * ab[..., 0])
+    dy = c[..., 1] - (a[..., 1] + t * ab[..., 1])
+    return np.sqrt(dx * dx + dy * dy)
 
 
 _HULL_EDGES = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))

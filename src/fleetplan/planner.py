@@ -245,9 +245,10 @@ def solo_optimum(ctx: SearchContext) -> tuple[list[FloatArray], FloatArray]:
     """
     from fleetplan.routing import candidate_encodings
 
+    fine = ctx.cost
+
     xs: list[FloatArray] = []
     times = np.zeros(len(ctx.specs))
-    fine = replace(ctx.cost, nodes_per_piece=2 * ctx.cost.nodes_per_piece)
     shapes = []
     for i in range(len(ctx.specs)):
         best: tuple[float, FloatArray, VehicleEncoding] | None = None
@@ -273,24 +274,26 @@ def _successive_halving(
 ) -> tuple[float, FloatArray, VehicleEncoding]:
     """Solo swarms over several route shapes: short runs for all, longer for the better half.
 
-    Rounds of 10, 20 and 40 iterations; after each round the worse half of the shapes is
-    dropped, each survivor continuing from its best particle.
+    Rounds of 8, 20 and 40 iterations: after the first only the best quarter of the shapes (at
+    least three) go on, after the second the best two; each survivor continues from its best
+    particle.
     """
     alive = [(enc, FleetCost([ctx.specs[i]], [enc], np.zeros((1, 1)), ctx.obstacles, settings)) for enc in cands]
     starts = [fc.initial() for _, fc in alive]
     results: list[tuple[float, FloatArray, VehicleEncoding]] = []
-    for rnd, iters in enumerate((10, 20, 40)):
+    for rnd, iters in enumerate((8, 20, 40)):
         swarm = replace(ctx.swarm, particles=max(ctx.swarm.particles, 20), iterations=iters)
         results = []
         for (enc, fc), x0 in zip(alive, starts):
             x, cost = ctx.run_swarm(fc, f"alone {ctx.specs[i].id}", x0[None], swarm)
             results.append((cost, x, enc))
         order = np.argsort([r[0] for r in results], kind="stable")
-        keep = order[: max(1, (len(order) + 1) // 2)] if rnd < 2 else order
+        survivors = (max(3, (len(order) + 3) // 4), 2, 1)[rnd]
+        keep = order[:survivors]
         alive = [alive[k] for k in keep]
         starts = [results[k][1] for k in keep]
         results = [results[k] for k in keep]
-        if len(alive) == 1 and rnd >= 1:
+        if len(alive) == 1 and rnd >= 1 and len(cands) == 1:
             break
     return min(results, key=lambda r: r[0])
 
