@@ -202,6 +202,10 @@ def plan(
         ctx.stages["search_margin_m"] = ctx.cost.margin
         start_x = best
     assert result is not None
+    ctx.stages["route_shapes"] = {
+        spec.id: "".join("F" if d > 0 else "R" for d in enc.directions)
+        for spec, enc in zip(ctx.specs, ctx.encodings)
+    }
     wall = time.perf_counter() - start_clock
     lower = float(np.max(solo_time))
     info = {
@@ -253,7 +257,10 @@ def solo_optimum(ctx: SearchContext) -> tuple[list[FloatArray], FloatArray]:
     for i in range(len(ctx.specs)):
         best: tuple[float, FloatArray, VehicleEncoding] | None = None
         cands = candidate_encodings(ctx.scenario, ctx.obstacles, i)
-        if len(cands) == 1 and cands[0].dim == 2:
+        if ctx.should_stop():  # out of time: the first route shape, unsearched
+            fc = FleetCost([ctx.specs[i]], cands[:1], np.zeros((1, 1)), ctx.obstacles, fine)
+            best = (float(fc(fc.initial()[None])[0]), fc.initial(), cands[0])
+        elif len(cands) == 1 and cands[0].dim == 2:
             fc = FleetCost([ctx.specs[i]], cands, np.zeros((1, 1)), ctx.obstacles, fine)
             x, cost = _zoom_grid(fc)
             ctx.evaluations += fc.evaluations
@@ -270,7 +277,11 @@ def solo_optimum(ctx: SearchContext) -> tuple[list[FloatArray], FloatArray]:
 
 
 def _successive_halving(
-    ctx: SearchContext, i: int, cands: list[VehicleEncoding], settings: CostSettings
+    ctx: SearchContext,
+    i: int,
+    cands: list[VehicleEncoding],
+    settings: CostSettings,
+    traffic: Traffic | None = None,
 ) -> tuple[float, FloatArray, VehicleEncoding]:
     """Solo swarms over several route shapes: short runs for all, longer for the better half.
 
@@ -278,7 +289,10 @@ def _successive_halving(
     least three) go on, after the second the best two; each survivor continues from its best
     particle.
     """
-    alive = [(enc, FleetCost([ctx.specs[i]], [enc], np.zeros((1, 1)), ctx.obstacles, settings)) for enc in cands]
+    alive = [
+        (enc, FleetCost([ctx.specs[i]], [enc], np.zeros((1, 1)), ctx.obstacles, settings, traffic))
+        for enc in cands
+    ]
     starts = [fc.initial() for _, fc in alive]
     results: list[tuple[float, FloatArray, VehicleEncoding]] = []
     for rnd, iters in enumerate((8, 20, 40)):

@@ -18,7 +18,7 @@ when the plan stays feasible and the makespan shrinks.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,9 +38,39 @@ SOLO_PARTICLES = 20
 SOLO_ITERATIONS = 30
 
 
-def priority_order(ids: list[str], solo_time: FloatArray) -> list[int]:
-    """Longest time alone first; ties broken by id so the order is reproducible."""
-    return sorted(range(len(ids)), key=lambda i: (-float(solo_time[i]), ids[i]))
+def priority_order(
+    ids: list[str], solo_time: FloatArray, blocking: FloatArray | None = None
+) -> list[int]:
+    """Vehicles in planning order.
+
+    ``blocking[i]`` (default 0) counts how many other vehicles' paths alone pass near vehicle
+    i's start minus how many pass near its goal: a vehicle parked on others' way should leave
+    first, one whose goal is on others' way should arrive last. Then the longest time alone
+    first (least slack); ties by id, so the order is reproducible.
+    """
+    b = np.zeros(len(ids)) if blocking is None else np.asarray(blocking, dtype=float)
+    return sorted(range(len(ids)), key=lambda i: (-float(b[i]), -float(solo_time[i]), ids[i]))
+
+
+def blocking_scores(ctx: SearchContext, solo_x: list[FloatArray]) -> FloatArray:
+    """Per vehicle: paths of others near its start minus paths of others near its goal."""
+    n = len(ctx.specs)
+    pts = []
+    for i in range(n):
+        grid, _, _, _ = ctx.fleet_cost([i]).profiles(np.asarray(solo_x[i])[None])[0]
+        pts.append(grid.points[0])
+    score = np.zeros(n)
+    for i in range(n):
+        v = ctx.scenario.vehicles[i]
+        s0 = np.asarray(v.start[:2])
+        g0 = np.asarray(v.goal[:2])
+        for j in range(n):
+            if j == i:
+                continue
+            reach = ctx.separation[i, j]
+            score[i] += float(np.min(np.linalg.norm(pts[j] - s0, axis=1)) < reach)
+            score[i] -= float(np.min(np.linalg.norm(pts[j] - g0, axis=1)) < reach)
+    return score
 
 
 def _trajectory(ctx: SearchContext, i: int, x: FloatArray, times: FloatArray) -> FloatArray:
@@ -94,13 +124,14 @@ def prioritized_search(
     """Decision vectors of all vehicles (see the module docstring)."""
     ids = [s.id for s in ctx.specs]
     n = len(ids)
-    order = priority_order(ids, solo_time)
+    order = priority_order(ids, solo_time, blocking_scores(ctx, solo_x))
     settings = replace(
         ctx.swarm,
         particles=min(ctx.swarm.particles, SOLO_PARTICLES),
         iterations=min(ctx.swarm.iterations, SOLO_ITERATIONS),
     )
-    best: tuple[int, float, dict[int, FloatArray]] | None = None
+    best: tuple[int, float, dict[int, FloatArray], list[Any]] | None = None
+    seeds = list(solo_x)
     tried = 0
     for attempt in range(RETRIES):
         tried += 1
@@ -112,20 +143,26 @@ def prioritized_search(
             horizon = 2.0 * horizon + ctx.encodings[i].delay_max
             traffic = _traffic(ctx, [i], fixed, parked, horizon)
             fc = ctx.fleet_cost([i], traffic)
-            initial = _seeds(solo_x[i], ctx.encodings[i].delay_max, settings.particles // 2)
+            initial = _seeds(seeds[i], ctx.encodings[i].delay_max, settings.particles // 2)
             x, cost = ctx.run_swarm(fc, f"vehicle {rank + 1}/{n} ({ids[i]})", initial, settings)
+            if cost >= 1e3 and not ctx.should_stop():
+                before = ctx.encodings[i]
+                x, cost = _rescue(ctx, i, fixed, parked, traffic, settings, (x, cost))
+                if ctx.encodings[i] is not before:  # a new route shape: seed later rounds with it
+                    seeds[i] = x.copy()
+                    seeds[i][-2:] = (0.0, 1.0)
             fixed[i] = x
             if cost >= 1e3:
                 failures.append(i)
             if ctx.should_stop():
                 for j in order[rank + 1 :]:
-                    fixed[j] = solo_x[j]
+                    fixed[j] = seeds[j]
                     failures.append(j)
                 break
         makespan = max(_finish(ctx, j, x) for j, x in fixed.items())
         score = (len(failures), makespan)
         if best is None or score < best[:2]:
-            best = (len(failures), makespan, dict(fixed))
+            best = (len(failures), makespan, dict(fixed), list(ctx.encodings))
         if not failures or ctx.should_stop():
             break
         # Retry with the failed vehicles first, the rest in their previous order.
@@ -134,9 +171,61 @@ def prioritized_search(
     ctx.stages["prioritized_orders_tried"] = tried
     ctx.stages["prioritized_failures"] = best[0]
     xs = best[2]
+    ctx.encodings[:] = best[3]  # the route shapes that round used
     if best[0] == 0:
         xs = refine(ctx, xs)
     return [xs[i] for i in range(n)]
+
+
+def _rescue(
+    ctx: SearchContext,
+    i: int,
+    fixed: dict[int, FloatArray],
+    parked: list[int],
+    traffic: Traffic | None,
+    settings: Any,
+    current: tuple[FloatArray, float],
+) -> tuple[FloatArray, float]:
+    """Other route shapes for vehicle i, routed around the planned vehicles' goals.
+
+    Planned vehicles end parked at their goals and unplanned ones start parked at their starts:
+    for routing (not for the cost, which has them as traffic) those become circles of radius
+    separation - own radius, and every route shape of :func:`candidate_encodings` is searched
+    against the traffic by successive halving. The encoding changes only if that finds a better
+    particle.
+    """
+    from fleetplan.obstacles import ObstacleField
+    from fleetplan.planner import _successive_halving
+    from fleetplan.routing import candidate_encodings
+
+    base = ctx.obstacles
+    others = list(fixed) + parked
+    centers = [ctx.scenario.vehicles[j].goal[:2] for j in fixed] + [ctx.scenario.vehicles[j].start[:2] for j in parked]
+    radii = [max(ctx.separation[i, j] - ctx.specs[i].radius, 1e-3) for j in others]
+    # Only nearby parked discs matter to the route; far ones would only slow the router down.
+    extended = ObstacleField(
+        np.vstack([base.centers, np.asarray(centers, dtype=float).reshape(-1, 2)]),
+        np.concatenate([base.radii, np.asarray(radii, dtype=float)]),
+        base.polygons,
+        base.workspace,
+        base.index_of_circle + tuple(-3 for _ in others),
+        base.index_of_polygon,
+    )
+    enc0 = ctx.encodings[i]
+    cands = [
+        c.with_timing(True, enc0.delay_max)
+        for c in candidate_encodings(ctx.scenario, extended, i)
+    ]
+    cost_settings = ctx.cost
+    saved = ctx.encodings[i]
+    best_cost, best_x, best_enc = _successive_halving(
+        ctx, i, cands, cost_settings, traffic=traffic
+    )
+    if best_cost < current[1]:
+        ctx.encodings[i] = best_enc
+        return best_x, best_cost
+    ctx.encodings[i] = saved
+    return current
 
 
 def refine(ctx: SearchContext, xs: dict[int, FloatArray]) -> dict[int, FloatArray]:
