@@ -1,0 +1,288 @@
+"""Large fleets: generated swap and crossing scenes, prioritised planning, departure delays and
+speed scales, the priority order, the traffic broad phase, and ``fleetplan generate``.
+
+Every plan made here goes through the independent verifier (:func:`fleetplan.verify.verify`).
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fleetplan.cost import CostSettings, FleetCost, Traffic, VehicleSpec, interval_min_distance
+from fleetplan.encoding import VehicleEncoding
+from fleetplan.generate import generate
+from fleetplan.obstacles import ObstacleField
+from fleetplan.planner import plan
+from fleetplan.prioritized import priority_order
+from fleetplan.profile import sample_grid_points
+from fleetplan.scenario import Scenario
+from fleetplan.verify import verify
+
+RATIO_TARGET = 1.4
+
+#: Found at commit e35767a ("Reverse gear ..."): planner.solo_optimum replaces every vehicle's
+#: encoding by the best of routing.candidate_encodings, which is built from route_encoding alone,
+#: so the keep-right via-point that routing.initial_encodings gives head-on pairs is lost. In
+#: generate("swap", 4) and ("swap", 8) every vehicle then drives one straight cubic through the
+#: centre, antipodal pairs (v0-v2, v1-v3 for 4) meet at distance 0 m, and plan() returns
+#: feasible=False with "v0 and v2 come -0.000 m apart at t = 1.90 s (need 0.500 m)".
+SWAP_HEAD_ON = pytest.mark.xfail(
+    strict=True,
+    reason="solo_optimum drops the keep-right via-point of head-on pairs (candidate_encodings); "
+    "swap pairs collide head-on",
+)
+
+SCENES = {
+    "swap-4": ("swap", 4),
+    "swap-8": ("swap", 8),
+    "crossing-10": ("crossing", 10),
+}
+
+#: Checks of the verifier that are about a vehicle's own limits and timing (not about others).
+LIMIT_CHECKS = (
+    "rest.start",
+    "rest.goal",
+    "schedule",
+    "speed",
+    "accel.tangential",
+    "accel.radial",
+    "accel.friction_ellipse",
+    "yaw_rate",
+    "curvature",
+    "reported.v",
+    "pose.start_position",
+    "pose.goal_position",
+)
+
+
+@pytest.fixture(scope="module")
+def scene_plans() -> dict[str, tuple[Scenario, object]]:
+    """Default-settings plans (method auto) of the generated scenes, made once."""
+    out = {}
+    for name, (kind, n) in SCENES.items():
+        sc = Scenario.from_dict(generate(kind, n))
+        out[name] = (sc, plan(sc))
+    return out
+
+
+# -- generated scenes ----------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param("swap-4", marks=SWAP_HEAD_ON),
+        pytest.param("swap-8", marks=SWAP_HEAD_ON),
+        "crossing-10",
+    ],
+)
+def test_generated_scene_is_feasible_and_verified(scene_plans, name: str, record_property) -> None:
+    sc, p = scene_plans[name]
+    record_property("makespan_ratio", p.planner["makespan_ratio"])
+    record_property("makespan_s", p.makespan)
+    assert p.planner["method"] == "prioritized"  # auto: more than JOINT_MAX vehicles
+    report = verify(sc, p)
+    assert p.feasible, [v.message for v in p.violations]
+    assert report.ok, report.summary()
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param("swap-4", marks=SWAP_HEAD_ON),
+        pytest.param(
+            "swap-8",
+            marks=pytest.mark.xfail(
+                strict=False, reason="measured makespan ratio 1.57 (issue: large fleets)"
+            ),
+        ),
+        "crossing-10",
+    ],
+)
+def test_makespan_ratio_target(scene_plans, name: str, record_property) -> None:
+    """Makespan over the largest time alone (a lower bound): at most 1.4 on a verified plan."""
+    sc, p = scene_plans[name]
+    ratio = p.planner["makespan_ratio"]
+    record_property("makespan_ratio", ratio)
+    print(f"{name}: makespan {p.makespan:.3f} s, ratio {ratio:.3f}, feasible {p.feasible}")
+    assert ratio == pytest.approx(p.makespan / p.planner["lower_bound"], rel=1e-12)
+    assert ratio >= 0.999  # nobody beats their own time alone
+    report = verify(sc, p)
+    assert p.feasible and report.ok, report.summary()
+    assert ratio <= RATIO_TARGET
+
+
+def test_prioritized_random_ten_vehicles() -> None:
+    sc = Scenario.from_dict(generate("random", 10, seed=1))
+    p = plan(sc, method="prioritized")
+    assert p.planner["method"] == "prioritized"
+    report = verify(sc, p)
+    assert p.feasible, [v.message for v in p.violations]
+    assert report.ok, report.summary()
+    assert p.planner["makespan_ratio"] >= 0.999
+
+
+# -- departure delays and speed scales -----------------------------------------------------------
+@pytest.mark.parametrize("name", ["swap-8", "crossing-10"])
+def test_departure_delay_and_speed_scale_keep_every_limit(scene_plans, name: str) -> None:
+    sc, p = scene_plans[name]
+    timed = [v for v in p.vehicles if v.departure > 1e-6 or v.speed_scale < 1.0 - 1e-6]
+    assert timed, "expected at least one vehicle to wait or slow down"
+    report = verify(sc, p)
+    broken = [c for c in report.violations if c.name in LIMIT_CHECKS]
+    assert not broken, report.summary()
+    for v, veh in zip(p.vehicles, sc.vehicles):
+        s = v.samples
+        waiting = s.t < v.departure - 1e-9
+        # Before its departure a vehicle stands still at its start.
+        assert np.allclose(s.positions[waiting], veh.start[:2], atol=1e-9)
+        # Chord speeds never exceed v_max x scale (a uniformly slower profile).
+        speed = np.linalg.norm(np.diff(s.positions, axis=0), axis=-1) / np.diff(s.t)
+        v_max = sc.vehicle_limits(sc.ids.index(v.id)).v_max
+        assert float(speed.max()) <= v_max * v.speed_scale * (1 + 1e-6) + 1e-9
+        # The finish time is the departure plus the (slowed) drive.
+        assert v.finish_time >= v.departure
+
+
+# -- priority order -------------------------------------------------------------------------------
+def test_priority_order_is_longest_alone_first() -> None:
+    ids = ["a", "b", "c", "d", "e"]
+    solo = np.array([3.0, 5.0, 3.0, 1.0, 5.0])
+    order = priority_order(ids, solo)
+    assert order == [1, 4, 0, 2, 3]  # 5 s (b, e by id), 3 s (a, c), then 1 s
+
+
+def test_priority_order_of_a_generated_scene(scene_plans) -> None:
+    sc, p = scene_plans["crossing-10"]
+    bounds = p.planner["lower_bounds"]
+    ids = list(sc.ids)
+    solo = np.array([bounds[i] for i in ids])
+    order = priority_order(ids, solo)
+    assert sorted(order) == list(range(len(ids)))
+    times = solo[order]
+    assert np.all(np.diff(times) <= 0.0)
+    for a, b in itertools.pairwise(order):
+        if solo[a] == solo[b]:
+            assert ids[a] < ids[b]
+
+
+# -- broad phase against traffic ------------------------------------------------------------------
+def _dense_traffic_violation(fc: FleetCost, x: np.ndarray):
+    """All (particle, planned vehicle, interval) triples, no broad phase: violation, closest
+    (minus separation) and closest distance of each particle, as FleetCost accounts them."""
+    ev = fc.evaluate(x)
+    finish = ev.finish[np.isfinite(ev.finish)]
+    horizon = max(float(finish.max()), fc.traffic.horizon)
+    dt = fc.settings.dt_check
+    k = int(np.ceil(horizon / dt)) + 2
+    times = np.arange(k) * dt
+    grid, prof, delay, scale = fc.profiles(x)[0]
+    pos = sample_grid_points(prof, grid.points, times, delay, scale)  # (P, K, 2)
+    others = fc.traffic.padded(k)  # (G, K, 2)
+    dev = fc.specs[0].a_bound * dt * dt / 8.0
+    tdev = fc.traffic.a_bound * dt * dt / 8.0
+    rel = pos[:, None] - others[None]  # (P, G, K, 2)
+    dmin = interval_min_distance(rel) - dev - tdev[None, :, None]  # (P, G, K-1)
+    gap = dmin - fc.traffic.separation[0][None, :, None]
+    deficit = np.clip(fc.settings.margin - gap, 0.0, None)
+    violation = deficit.sum(axis=(1, 2)) * dt + deficit.max(axis=(1, 2))
+    return violation, gap.min(axis=(1, 2)), dmin.min(axis=(1, 2))
+
+
+def _separation_part(fc: FleetCost, x: np.ndarray) -> np.ndarray:
+    """FleetCost's violation minus what the same vehicle scores without traffic (curvature,
+    regularity, ...): the separation part, from the broad phase."""
+    alone = FleetCost(fc.specs, fc.encodings, fc.separation, fc.obstacles, fc.settings)
+    return fc.evaluate(x).violation - alone.evaluate(x).violation
+
+
+def test_broad_phase_equals_dense_all_pairs() -> None:
+    sc = Scenario.from_dict(generate("random", 4, seed=3))
+    spec = VehicleSpec.from_scenario(sc, 0)
+    v = sc.vehicles[0]
+    enc = VehicleEncoding.direct(np.array(v.start), np.array(v.goal)).with_timing(True, 2.0)
+    rng = np.random.default_rng(0)
+    dt, k = 0.02, 400
+    t = np.arange(k) * dt
+    mid = 0.5 * (np.array(v.start[:2]) + np.array(v.goal[:2]))
+    tracks = []
+    for _ in range(3):  # planned vehicles on straight lines across the free vehicle's chord
+        ang = rng.uniform(0.0, 2.0 * np.pi)
+        u = np.array([np.cos(ang), np.sin(ang)])
+        centre = mid + rng.normal(0.0, 0.5, 2)
+        frac = np.clip(t / (k * dt * rng.uniform(0.5, 1.0)), 0.0, 1.0)[:, None]
+        tracks.append(centre - 3.0 * u + frac * 6.0 * u)
+    traffic = Traffic(np.stack(tracks), np.full(3, spec.a_bound), np.full((1, 3), 0.6), dt)
+    fc = FleetCost(
+        [spec], [enc], np.zeros((1, 1)), ObstacleField(), CostSettings(dt_check=dt), traffic
+    )
+    x = rng.uniform(fc.lower, fc.upper, size=(40, fc.dim))
+    ev = fc.evaluate(x)
+    dense_violation, dense_closest, dense_min = _dense_traffic_violation(fc, x)
+    assert np.any(dense_violation > 0) and np.any(dense_violation == 0)
+    assert np.allclose(_separation_part(fc, x), dense_violation, rtol=1e-9, atol=1e-12)
+    # Where a particle comes within the margin, the closest approach is the same too.
+    near = dense_closest < fc.settings.margin
+    assert near.any()
+    assert np.allclose(ev.closest[near], dense_closest[near], rtol=0, atol=1e-12)
+    assert np.allclose(ev.min_distance[near], dense_min[near], rtol=0, atol=1e-12)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="cost.FleetCost._against_traffic: the window boxes are compared with separation + "
+    "margin but the exact test subtracts the chord deviations dev_i + tdev_g, so windows "
+    "between sep + margin - dev - tdev and sep + margin apart are skipped and their deficit lost",
+)
+def test_broad_phase_keeps_the_chord_deviation_band() -> None:
+    """A vehicle drives straight along y = 0 from x = 0 to 4; a planned one stands at (2, 0.6102),
+    separation 0.6, margin 0.01, dt 0.02 s, both with a_bound = hypot(2, 2). The boxes are 0.6102 m
+    apart (> 0.61, skipped), but 0.6102 - 2 x 2.83 x 0.02^2 / 8 = 0.60992 < 0.61: the dense check
+    gives a deficit of 8.6e-5 m, the broad phase none."""
+    dt, k = 0.02, 400
+    spec = VehicleSpec("free", 0.25, 2.0, 2.0, 2.0, False, np.inf, np.inf)
+    enc = VehicleEncoding.direct(np.array([0.0, 0.0, 0.0]), np.array([4.0, 0.0, 0.0]))
+    parked = np.broadcast_to(np.array([2.0, 0.6102]), (k, 2))[None].copy()
+    traffic = Traffic(parked, np.array([spec.a_bound]), np.array([[0.6]]), dt)
+    fc = FleetCost(
+        [spec], [enc], np.zeros((1, 1)), ObstacleField(), CostSettings(dt_check=dt), traffic
+    )
+    x = np.array([[4.0 / 3.0, 4.0 / 3.0]])
+    dense_violation, _, _ = _dense_traffic_violation(fc, x)
+    assert dense_violation[0] > 0.0
+    assert _separation_part(fc, x)[0] == pytest.approx(dense_violation[0], rel=1e-9)
+
+
+# -- fleetplan generate --------------------------------------------------------------------------
+def test_generated_documents_load() -> None:
+    for kind, n, opts in (("swap", 6, {}), ("crossing", 6, {}), ("random", 6, {"seed": 2})):
+        sc = Scenario.from_dict(generate(kind, n, **opts))
+        assert len(sc.vehicles) == n
+
+
+@pytest.mark.parametrize(
+    "kind",
+    [
+        pytest.param(
+            "swap",
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="generate.swap puts numpy.float64 (np.cos/np.sin/np.mod) into start/goal; "
+                "yaml.safe_dump raises RepresenterError, exit code 3, no file written",
+            ),
+        ),
+        "crossing",
+        "random",
+    ],
+)
+def test_cli_generate_writes_a_scenario_that_loads(kind: str, tmp_path: Path) -> None:
+    from fleetplan.cli import main
+
+    out = tmp_path / "f.yaml"
+    code = main(["generate", kind, "-n", "6", "-o", str(out)])
+    assert code == 0
+    sc = Scenario.from_file(out)
+    assert len(sc.vehicles) == 6
+    assert sc.to_dict()["vehicles"] == Scenario.from_dict(generate(kind, 6)).to_dict()["vehicles"]
