@@ -189,6 +189,7 @@ class FleetCost:
         self.slices = [slice(int(b - e.dim), int(b)) for b, e in zip(ends, encodings)]
         self.dim = int(ends[-1]) if len(ends) else 0
         self.evaluations = 0
+        self._traffic_cache: dict[int, tuple[FloatArray, FloatArray]] = {}
         self._a_bound = np.array([s.a_bound for s in specs])
         self._limits = np.array(
             [
@@ -342,14 +343,19 @@ class FleetCost:
         boxes come within the required separation.
         """
         assert self.traffic is not None
-        traffic = self.traffic.padded(k)  # (G, K, 2)
         tdev = self.traffic.a_bound * dt * dt / 8.0
         w = self.settings.window
         n_win = int(np.ceil((k - 1) / w))
         pad = n_win * w + 1 - k
-        if pad:
-            traffic = np.concatenate([traffic, np.repeat(traffic[:, -1:], pad, axis=1)], axis=1)
-        t_win = _window_boxes(traffic, w, n_win)  # (G, n_win, 4)
+        # The planned vehicles do not move between swarm iterations: their padded samples and
+        # window boxes are computed once per horizon length.
+        cached = self._traffic_cache.get(k)
+        if cached is None:
+            traffic = self.traffic.padded(n_win * w + 1)  # (G, K', 2)
+            cached = (traffic, _window_boxes(traffic, w, n_win))
+            self._traffic_cache.clear()
+            self._traffic_cache[k] = cached
+        traffic, t_win = cached  # (G, K', 2), (G, n_win, 4)
         for i, cand in enumerate(pos):
             if pad:
                 cand = np.concatenate([cand, np.repeat(cand[:, -1:], pad, axis=1)], axis=1)

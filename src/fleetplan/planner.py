@@ -256,7 +256,8 @@ def solo_optimum(ctx: SearchContext) -> tuple[list[FloatArray], FloatArray]:
     shapes = []
     for i in range(len(ctx.specs)):
         best: tuple[float, FloatArray, VehicleEncoding] | None = None
-        cands = candidate_encodings(ctx.scenario, ctx.obstacles, i)
+        # The first shape is the initial route (with its keep-right via-point for head-on pairs).
+        cands = [ctx.encodings[i], *candidate_encodings(ctx.scenario, ctx.obstacles, i)[1:]]
         if ctx.should_stop():  # out of time: the first route shape, unsearched
             fc = FleetCost([ctx.specs[i]], cands[:1], np.zeros((1, 1)), ctx.obstacles, fine)
             best = (float(fc(fc.initial()[None])[0]), fc.initial(), cands[0])

@@ -92,17 +92,27 @@ def _traffic(
     if not others:
         return None
     dt = ctx.cost.dt_check
+    # A vehicle still to plan is at its start at t = 0 whatever it does later; it is kept there
+    # for the time it needs to drive clear of it (twice the separation from rest), after which
+    # it is out of the picture (its own turn will avoid the others). The samples must outlast
+    # that, since the last sample is held for ever.
+    t_park = {
+        j: float(
+            np.sqrt(
+                2.0
+                * (2.0 * float(ctx.separation[j].max(initial=0.0)) + 2.0 * ctx.specs[j].radius)
+                / ctx.specs[j].a_t_max
+            )
+        )
+        for j in parked
+    }
+    horizon = max([horizon] + list(t_park.values())) + dt
     times = np.arange(int(np.ceil(horizon / dt)) + 2) * dt
     pos = [_trajectory(ctx, j, x, times) for j, x in fixed.items()]
     for j in parked:
-        # A vehicle still to plan is at its start at t = 0 whatever it does later; it is kept
-        # there for the time it needs to drive clear of it (twice the separation from rest),
-        # after which it is out of the picture (its own turn will avoid the others).
         start = np.asarray(ctx.scenario.vehicles[j].start[:2], dtype=float)
-        clear = 2.0 * float(ctx.separation[j].max(initial=0.0)) + 2.0 * ctx.specs[j].radius
-        t_park = float(np.sqrt(2.0 * clear / ctx.specs[j].a_t_max))
         track = np.broadcast_to(start, (times.size, 2)).copy()
-        track[times > t_park] = start + 1.0e9
+        track[times > t_park[j]] = start + 1.0e9
         pos.append(track)
     a_bound = np.array([ctx.specs[j].a_bound for j in list(fixed)] + [0.0] * len(parked))
     sep = ctx.separation[np.ix_(free, others)]
@@ -139,8 +149,9 @@ def prioritized_search(
         failures: list[int] = []
         for rank, i in enumerate(order):
             parked = [j for j in order[rank + 1 :]]
-            horizon = max([_finish(ctx, j, x) for j, x in fixed.items()] + [float(solo_time.max())])
-            horizon = 2.0 * horizon + ctx.encodings[i].delay_max
+            # Planned vehicles are sampled until the last of them stops (then held at their
+            # goals); the candidate's own samples run to its finish (see FleetCost._separation).
+            horizon = max([_finish(ctx, j, x) for j, x in fixed.items()] + [0.0])
             traffic = _traffic(ctx, [i], fixed, parked, horizon)
             fc = ctx.fleet_cost([i], traffic)
             initial = _seeds(seeds[i], ctx.encodings[i].delay_max, settings.particles // 2)
@@ -239,7 +250,7 @@ def refine(ctx: SearchContext, xs: dict[int, FloatArray]) -> dict[int, FloatArra
         makespan = float(finish.max())
         late = [int(i) for i in np.argsort(-finish) if finish[i] >= 0.98 * makespan][:REFINE_GROUP]
         others = {j: xs[j] for j in range(n) if j not in late}
-        traffic = _traffic(ctx, late, others, [], 2.0 * makespan)
+        traffic = _traffic(ctx, late, others, [], max((finish[j] for j in others), default=0.0))
         fc: FleetCost = ctx.fleet_cost(late, traffic)
         current = np.concatenate([xs[i] for i in late])
         x, cost = ctx.run_swarm(fc, "refine", current[None])
