@@ -1,0 +1,282 @@
+"""Degenerate geometry is planned or refused cleanly, never NaN.
+
+For every case: either the scenario is refused (``ScenarioError``, CLI exit 2), or ``plan``
+returns a plan whose every number is finite (samples, makespan, finish times) and which the
+independent :func:`fleetplan.verify.verify` accepts whenever the plan says it is feasible; an
+infeasible plan must say why. Cases the planner gets wrong today are ``xfail(strict=True)`` with
+the input and the failure in the reason, so fixing them turns the mark into an error to remove.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+from conftest import EXAMPLES
+
+from fleetplan.planner import plan
+from fleetplan.result import SAMPLE_FIELDS, Plan
+from fleetplan.scenario import Scenario, ScenarioError
+from fleetplan.verify import verify
+
+PI = math.pi
+LIMITS = {"v_max": 2.0, "a_t_max": 2.0, "a_r_max": 2.0}
+FAST = {"seed": 0, "particles": 10, "iterations": 10}
+
+
+def scenario(vehicles: list[dict[str, Any]], **extra: Any) -> dict[str, Any]:
+    return {"name": "degenerate", "limits": LIMITS, "planner": FAST, "vehicles": vehicles, **extra}
+
+
+def vehicle(vid: str, start: list[float], goal: list[float], **extra: Any) -> dict[str, Any]:
+    return {"id": vid, "start": start, "goal": goal, **extra}
+
+
+def finite_numbers(result: Plan) -> list[str]:
+    """Names of every non-finite number of a plan (empty when all are finite)."""
+    bad = []
+    for name in ("makespan", "dt"):
+        if not math.isfinite(getattr(result, name)):
+            bad.append(f"{name}={getattr(result, name)}")
+    for traj in result.vehicles:
+        for name in ("finish_time", "departure", "speed_scale", "path_length"):
+            if not math.isfinite(getattr(traj, name)):
+                bad.append(f"{traj.id}.{name}={getattr(traj, name)}")
+        if not np.all(np.isfinite(traj.segments)):
+            bad.append(f"{traj.id}.segments")
+        for name in SAMPLE_FIELDS:
+            values = np.asarray(getattr(traj.samples, name))
+            if values.size == 0 or not np.all(np.isfinite(values)):
+                bad.append(f"{traj.id}.samples.{name}")
+    return bad
+
+
+def plan_or_refuse(doc: dict[str, Any]) -> tuple[Scenario, Plan] | None:
+    """``None`` when the scenario is refused; otherwise the checked plan."""
+    try:
+        sc = Scenario.from_dict(doc)
+    except ScenarioError as exc:
+        assert str(exc) and "\n" not in str(exc)
+        return None
+    result = plan(sc)
+    assert finite_numbers(result) == []
+    assert 0.0 <= result.makespan
+    assert all(tr.finish_time <= result.makespan + 1e-9 for tr in result.vehicles)
+    if result.feasible:
+        report = verify(sc, result)
+        assert report.ok, report.summary()
+    else:
+        assert result.violations, "an infeasible plan must say what is broken"
+    return sc, result
+
+
+CASES = {
+    "start equals goal (same pose)": (
+        scenario([vehicle("a", [1.0, 1.0, 0.0], [1.0, 1.0, 0.0])]),
+        (
+            "planner bug: start == goal pose [1, 1, 0] gives a 0.8 mm out-and-back path with a "
+            "cusp (control points (1,1), (1.00002,1), (0.99908,1), (1,1)), the heading flipping "
+            "by pi at non-zero speed; planner says feasible, verify finds |a_t| 3.0 m/s^2 > 2 "
+            "and a pi heading jump. Expected: a zero-length plan (the vehicle waits) or a "
+            "ScenarioError"
+        ),
+    ),
+    "same position, heading turned by pi/2": (
+        scenario([vehicle("a", [1.0, 1.0, 0.0], [1.0, 1.0, PI / 2])]),
+        (
+            "planner bug: start [1, 1, 0], goal [1, 1, pi/2] gives a 3e-5 m path in 0.011 s whose "
+            "heading swings by 2.36 rad between two samples (spinning on the spot); planner says "
+            "feasible, verify rejects heading.continuity. Expected: a real manoeuvre or a refusal"
+        ),
+    ),
+    "goal straight behind the start heading": (
+        scenario([vehicle("a", [0.0, 0.0, 0.0], [-2.0, 0.0, 0.0])]),
+        (
+            "planner bug: start [0, 0, 0], goal [-2, 0, 0] gives the straight 'path' "
+            "(0,0),(0.04,0),(-2.04,0),(-2,0) with two cusps; the heading flips by pi at non-zero "
+            "speed, planner says feasible, verify finds |a_t| 5.5 m/s^2 > 2. Expected: a turn-around "
+            "manoeuvre with finite curvature, or infeasible with a violation"
+        ),
+    ),
+    "goal behind, facing back": (
+        scenario([vehicle("a", [0.0, 0.0, 0.0], [-2.0, 0.0, PI])]),
+        (
+            "planner bug: start [0, 0, 0], goal [-2, 0, pi] gives a straight path with a cusp at "
+            "each end (heading flips by pi at non-zero speed); planner says feasible, verify finds "
+            "|a_t| 6 m/s^2 > 2. Expected: a U-turn or an honest infeasible plan"
+        ),
+    ),
+    "one follows the other on the same line": (
+        scenario(
+            [
+                vehicle("lead", [1.0, 0.0, 0.0], [4.0, 0.0, 0.0]),
+                vehicle("follower", [0.0, 0.0, 0.0], [3.0, 0.0, 0.0]),
+            ],
+            min_separation=0.5,
+        ),
+        None,
+    ),
+    "head-on on the same line": (
+        scenario(
+            [
+                vehicle("a", [0.0, 0.0, 0.0], [4.0, 0.0, 0.0]),
+                vehicle("b", [4.0, 0.0, PI], [0.0, 0.0, PI]),
+            ],
+            min_separation=0.5,
+        ),
+        None,
+    ),
+    "limits of 1e-3 on a 1 m path": (
+        {
+            **scenario([vehicle("a", [0.0, 0.0, 0.0], [1.0, 0.0, 0.0])]),
+            "limits": {"v_max": 1e-3, "a_t_max": 1e-3, "a_r_max": 1e-3},
+        },
+        None,
+    ),
+}
+
+
+@pytest.mark.parametrize(
+    "doc",
+    [
+        pytest.param(
+            doc, id=name, marks=[pytest.mark.xfail(strict=True, reason=why)] if why else []
+        )
+        for name, (doc, why) in CASES.items()
+    ],
+)
+def test_planned_finite_and_verified_or_refused(doc: dict[str, Any]) -> None:
+    plan_or_refuse(doc)
+
+
+TRAPEZOID_S = 1.0 / 1e-3 + 1e-3 / 1e-3  # 1 m at v = a = 1e-3: L / v + v / a
+
+
+def test_tiny_limits_give_a_long_finite_plan() -> None:
+    """v_max = a_t_max = a_r_max = 1e-3 on a straight 1 m: the trapezoid closed form, ~1001 s."""
+    doc, _ = CASES["limits of 1e-3 on a 1 m path"]
+    planned = plan_or_refuse(doc)
+    assert planned is not None
+    _, result = planned
+    assert result.feasible
+    # Straight line: accelerate for v/a = 1 s over 0.5 mm, cruise 0.999 m, brake 1 s: 1001 s.
+    # No plan can be faster; within 2 % here, see the next test for the exact value.
+    assert TRAPEZOID_S * (1 - 1e-9) <= result.makespan <= TRAPEZOID_S * 1.02
+    traj = result.vehicles[0]
+    assert np.max(np.abs(traj.samples.v)) <= 1e-3 * (1 + 1e-6)
+    assert traj.samples.x[-1] == pytest.approx(1.0, abs=1e-9)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "profile bug: v_max = a_t_max = a_r_max = 1e-3 on the straight 1 m path [0,0,0] -> "
+        "[1,0,0] plans 1010.9 s, not the trapezoid's 1001 s (+9.9 s; 10 m: 10010.9 s for "
+        "10001 s), while the same problem scaled by 1000 (limits 1, 1000 m) gives 1001.005 s: "
+        "the 0.5 mm acceleration phase is shorter than one arc-length node interval, and the "
+        "interval is timed as if the whole of it were accelerating"
+    ),
+)
+def test_tiny_limits_makespan_matches_the_trapezoid() -> None:
+    doc, _ = CASES["limits of 1e-3 on a 1 m path"]
+    result = plan(Scenario.from_dict(doc))
+    assert result.makespan == pytest.approx(TRAPEZOID_S, rel=1e-3)
+
+
+def test_follower_keeps_its_distance() -> None:
+    doc, _ = CASES["one follows the other on the same line"]
+    planned = plan_or_refuse(doc)
+    assert planned is not None
+    _, result = planned
+    assert result.feasible
+    assert result.min_separation >= 0.5 - 1e-9
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="planner bug: head-on swap in open space, a [0,0,0]->[4,0,0] and b [4,0,pi]->[0,0,pi], "
+    "min_separation 0.5, v/a limits 2: the plan is infeasible (they meet 0.000 m apart at "
+    "t = 2.1 s, with the default 30 particles x 50 iterations too), although swerving is easy",
+)
+def test_head_on_in_open_space_is_feasible() -> None:
+    doc, _ = CASES["head-on on the same line"]
+    sc = Scenario.from_dict({**doc, "planner": {"seed": 0}})
+    result = plan(sc)
+    assert result.feasible, [v.message for v in result.violations]
+
+
+def shifted(doc: dict[str, Any], d: float) -> dict[str, Any]:
+    """``doc`` translated by (d, d): poses, workspace and obstacles."""
+    out = json.loads(json.dumps(doc))
+    for v in out["vehicles"]:
+        for pose in ("start", "goal"):
+            v[pose] = [v[pose][0] + d, v[pose][1] + d, v[pose][2]]
+    if out.get("workspace") is not None:
+        x0, y0, x1, y1 = out["workspace"]
+        out["workspace"] = [x0 + d, y0 + d, x1 + d, y1 + d]
+    for obstacle in out.get("obstacles") or []:
+        if "circle" in obstacle:
+            c = obstacle["circle"]["center"]
+            obstacle["circle"]["center"] = [c[0] + d, c[1] + d]
+        else:
+            obstacle["polygon"] = [[x + d, y + d] for x, y in obstacle["polygon"]]
+    return out
+
+
+@pytest.mark.parametrize(
+    ("example", "rel"),
+    [
+        ("paper.yaml", 1e-9),
+        # Workspace and obstacle clearances at 1e6 m round differently (ulp 1e-10 m), and the
+        # swarm amplifies any difference: the same quality of plan, not the same digits.
+        ("crossing-four.yaml", 1e-3),
+    ],
+)
+def test_far_from_the_origin_plans_like_the_original(example: str, rel: float) -> None:
+    doc = yaml.safe_load((EXAMPLES / example).read_text(encoding="utf-8"))
+    near = plan_or_refuse(doc)
+    far = plan_or_refuse(shifted(doc, 1e6))
+    assert near is not None and far is not None
+    (_, a), (_, b) = near, far
+    assert b.feasible == a.feasible
+    assert b.makespan == pytest.approx(a.makespan, rel=rel)
+    for ta, tb in zip(a.vehicles, b.vehicles, strict=True):
+        assert tb.finish_time == pytest.approx(ta.finish_time, rel=rel)
+        if rel < 1e-6:  # the same plan, translated
+            assert tb.samples.x - 1e6 == pytest.approx(ta.samples.x, abs=1e-6)
+            assert tb.samples.y - 1e6 == pytest.approx(ta.samples.y, abs=1e-6)
+
+
+@pytest.mark.parametrize(
+    "name", ["start equals goal (same pose)", "goal straight behind the start heading"]
+)
+def test_cli_on_degenerate_input_writes_finite_json(
+    name: str, tmp_path: Path, run_cli: Any
+) -> None:
+    """Whatever the planner makes of it, the CLI exits 0, 1 or 2 and writes only finite numbers."""
+    doc, _ = CASES[name]
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(doc), encoding="utf-8")
+    out = tmp_path / "r.json"
+    res = run_cli("plan", path, "--out", out, "--quiet")
+    assert res.code in (0, 1, 2), res.err
+    assert "Traceback" not in res.err
+    if res.code == 2:
+        assert not out.exists()
+        return
+
+    data = json.loads(out.read_text(encoding="utf-8"))
+    assert data["feasible"] is (res.code == 0)
+    # The plan's own numbers; the closest approach of a lone vehicle has no value (see
+    # test_cli.py::test_single_vehicle_result_json_is_standard).
+    numbers = [data["makespan"], data["dt"]]
+    for v in data["vehicles"]:
+        numbers += [v["finish_time"], v["departure"], v["speed_scale"], v["path_length"]]
+        numbers += [x for column in v["samples"].values() for x in column]
+        numbers += [x for seg in v["segments"] for point in seg for x in point]
+    assert all(math.isfinite(x) for x in numbers)
