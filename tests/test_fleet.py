@@ -24,18 +24,6 @@ from fleetplan.verify import verify
 
 RATIO_TARGET = 1.4
 
-#: Found at commit e35767a ("Reverse gear ..."): planner.solo_optimum replaces every vehicle's
-#: encoding by the best of routing.candidate_encodings, which is built from route_encoding alone,
-#: so the keep-right via-point that routing.initial_encodings gives head-on pairs is lost. In
-#: generate("swap", 4) and ("swap", 8) every vehicle then drives one straight cubic through the
-#: centre, antipodal pairs (v0-v2, v1-v3 for 4) meet at distance 0 m, and plan() returns
-#: feasible=False with "v0 and v2 come -0.000 m apart at t = 1.90 s (need 0.500 m)".
-SWAP_HEAD_ON = pytest.mark.xfail(
-    strict=True,
-    reason="solo_optimum drops the keep-right via-point of head-on pairs (candidate_encodings); "
-    "swap pairs collide head-on",
-)
-
 SCENES = {
     "swap-4": ("swap", 4),
     "swap-8": ("swap", 8),
@@ -73,8 +61,8 @@ def scene_plans() -> dict[str, tuple[Scenario, object]]:
 @pytest.mark.parametrize(
     "name",
     [
-        pytest.param("swap-4", marks=SWAP_HEAD_ON),
-        pytest.param("swap-8", marks=SWAP_HEAD_ON),
+        "swap-4",
+        "swap-8",
         "crossing-10",
     ],
 )
@@ -91,11 +79,12 @@ def test_generated_scene_is_feasible_and_verified(scene_plans, name: str, record
 @pytest.mark.parametrize(
     "name",
     [
-        pytest.param("swap-4", marks=SWAP_HEAD_ON),
+        "swap-4",
         pytest.param(
             "swap-8",
             marks=pytest.mark.xfail(
-                strict=False, reason="measured makespan ratio 1.57 (issue: large fleets)"
+                strict=False,
+                reason="measured makespan ratio 1.57, then 1.42 at a61058c (issue: large fleets)",
             ),
         ),
         "crossing-10",
