@@ -514,11 +514,6 @@ def test_top_level_must_be_a_mapping(run_cli: Any, value: Any, as_json: bool) ->
     check_refused(run_cli, "top level not a mapping", dump(value, as_json), doc=None)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="scenario.py bug: JSON is parsed by the YAML loader, which rejects JSON's UTF-16 "
-    "surrogate-pair escapes, so json.dumps output with an emoji in a string is refused",
-)
 def test_json_with_escaped_astral_characters_loads() -> None:
     doc = yaml.safe_load(TINY_YAML)
     doc["description"] = "fleet \U0001f697"

@@ -214,11 +214,6 @@ def test_curvature_infeasible_plan_exits_1(tmp_path: Path, run_cli: Any) -> None
     assert [v["kind"] for v in data["violations"]] == ["curvature"]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="planner/result bug: a curvature violation has time NaN and position [NaN, NaN], "
-    "which json.dumps writes as the non-standard literal NaN (JSON.parse, jq reject the file)",
-)
 def test_infeasible_result_json_is_standard(tmp_path: Path, run_cli: Any) -> None:
     out = tmp_path / "r.json"
     assert run_cli("plan", u_turn(tmp_path), "--out", out).code == 1
@@ -229,11 +224,6 @@ def test_infeasible_result_json_is_standard(tmp_path: Path, run_cli: Any) -> Non
     json.loads(out.read_text(encoding="utf-8"), parse_constant=refuse)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="planner/result bug: a plan of one vehicle has min_separation = inf, written as the "
-    "non-standard JSON literal Infinity (null, or leaving the key out, would be standard)",
-)
 def test_single_vehicle_result_json_is_standard(tmp_path: Path, run_cli: Any) -> None:
     doc = yaml.safe_load(TINY_YAML)
     doc["vehicles"] = doc["vehicles"][:1]
@@ -637,11 +627,6 @@ def test_help_is_fast() -> None:
     assert best < 1.0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="fleetplan/generate.py imports numpy at module top and cli registers its commands, "
-    "so `fleetplan --help` (and every command) pays for numpy; import it inside the command",
-)
 def test_help_does_not_import_numpy() -> None:
     code = (
         "import sys\nfrom fleetplan.cli import main\nmain(['--help'])\n"

@@ -78,38 +78,19 @@ def plan_or_refuse(doc: dict[str, Any]) -> tuple[Scenario, Plan] | None:
 CASES = {
     "start equals goal (same pose)": (
         scenario([vehicle("a", [1.0, 1.0, 0.0], [1.0, 1.0, 0.0])]),
-        (
-            "planner bug: start == goal pose [1, 1, 0] gives a 0.8 mm out-and-back path with a "
-            "cusp (control points (1,1), (1.00002,1), (0.99908,1), (1,1)), the heading flipping "
-            "by pi at non-zero speed; planner says feasible, verify finds |a_t| 3.0 m/s^2 > 2 "
-            "and a pi heading jump. Expected: a zero-length plan (the vehicle waits) or a "
-            "ScenarioError"
-        ),
+        None,
     ),
     "same position, heading turned by pi/2": (
         scenario([vehicle("a", [1.0, 1.0, 0.0], [1.0, 1.0, PI / 2])]),
-        (
-            "planner bug: start [1, 1, 0], goal [1, 1, pi/2] gives a 3e-5 m path in 0.011 s whose "
-            "heading swings by 2.36 rad between two samples (spinning on the spot); planner says "
-            "feasible, verify rejects heading.continuity. Expected: a real manoeuvre or a refusal"
-        ),
+        None,
     ),
     "goal straight behind the start heading": (
         scenario([vehicle("a", [0.0, 0.0, 0.0], [-2.0, 0.0, 0.0])]),
-        (
-            "planner bug: start [0, 0, 0], goal [-2, 0, 0] gives the straight 'path' "
-            "(0,0),(0.04,0),(-2.04,0),(-2,0) with two cusps; the heading flips by pi at non-zero "
-            "speed, planner says feasible, verify finds |a_t| 5.5 m/s^2 > 2. Expected: a turn-around "
-            "manoeuvre with finite curvature, or infeasible with a violation"
-        ),
+        None,
     ),
     "goal behind, facing back": (
         scenario([vehicle("a", [0.0, 0.0, 0.0], [-2.0, 0.0, PI])]),
-        (
-            "planner bug: start [0, 0, 0], goal [-2, 0, pi] gives a straight path with a cusp at "
-            "each end (heading flips by pi at non-zero speed); planner says feasible, verify finds "
-            "|a_t| 6 m/s^2 > 2. Expected: a U-turn or an honest infeasible plan"
-        ),
+        None,
     ),
     "one follows the other on the same line": (
         scenario(
@@ -172,16 +153,6 @@ def test_tiny_limits_give_a_long_finite_plan() -> None:
     assert traj.samples.x[-1] == pytest.approx(1.0, abs=1e-9)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "profile bug: v_max = a_t_max = a_r_max = 1e-3 on the straight 1 m path [0,0,0] -> "
-        "[1,0,0] plans 1010.9 s, not the trapezoid's 1001 s (+9.9 s; 10 m: 10010.9 s for "
-        "10001 s), while the same problem scaled by 1000 (limits 1, 1000 m) gives 1001.005 s: "
-        "the 0.5 mm acceleration phase is shorter than one arc-length node interval, and the "
-        "interval is timed as if the whole of it were accelerating"
-    ),
-)
 def test_tiny_limits_makespan_matches_the_trapezoid() -> None:
     doc, _ = CASES["limits of 1e-3 on a 1 m path"]
     result = plan(Scenario.from_dict(doc))
@@ -197,17 +168,13 @@ def test_follower_keeps_its_distance() -> None:
     assert result.min_separation >= 0.5 - 1e-9
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="planner bug: head-on swap in open space, a [0,0,0]->[4,0,0] and b [4,0,pi]->[0,0,pi], "
-    "min_separation 0.5, v/a limits 2: the plan is infeasible (they meet 0.000 m apart at "
-    "t = 2.1 s, with the default 30 particles x 50 iterations too), although swerving is easy",
-)
 def test_head_on_in_open_space_is_feasible() -> None:
     doc, _ = CASES["head-on on the same line"]
     sc = Scenario.from_dict({**doc, "planner": {"seed": 0}})
     result = plan(sc)
     assert result.feasible, [v.message for v in result.violations]
+    report = verify(sc, result)
+    assert report.ok, report.summary()
 
 
 def shifted(doc: dict[str, Any], d: float) -> dict[str, Any]:

@@ -219,12 +219,6 @@ def test_broad_phase_equals_dense_all_pairs() -> None:
     assert np.allclose(ev.min_distance[near], dense_min[near], rtol=0, atol=1e-12)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="cost.FleetCost._against_traffic: the window boxes are compared with separation + "
-    "margin but the exact test subtracts the chord deviations dev_i + tdev_g, so windows "
-    "between sep + margin - dev - tdev and sep + margin apart are skipped and their deficit lost",
-)
 def test_broad_phase_keeps_the_chord_deviation_band() -> None:
     """A vehicle drives straight along y = 0 from x = 0 to 4; a planned one stands at (2, 0.6102),
     separation 0.6, margin 0.01, dt 0.02 s, both with a_bound = hypot(2, 2). The boxes are 0.6102 m
@@ -254,14 +248,7 @@ def test_generated_documents_load() -> None:
 @pytest.mark.parametrize(
     "kind",
     [
-        pytest.param(
-            "swap",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="generate.swap puts numpy.float64 (np.cos/np.sin/np.mod) into start/goal; "
-                "yaml.safe_dump raises RepresenterError, exit code 3, no file written",
-            ),
-        ),
+        "swap",
         "crossing",
         "random",
     ],

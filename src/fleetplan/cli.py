@@ -277,7 +277,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
     for path, what in ((args.out, "--out"), (args.csv, "--csv")):
         if path is not None and _same_file(path, args.scenario):
             raise InputError(f"{what} {path}: is the scenario file; choose another output path")
-    sc = _load_scenario(args.scenario, {"method": args.method})
+    from fleetplan.cli_extra import scenario_from_args
+
+    # A CL-CBS instance is converted with the --radius ... options; any other file as it is.
+    sc = scenario_from_args(args.scenario, args, {"method": args.method})
 
     from fleetplan.planner import plan as run_plan
 
@@ -463,6 +466,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--method", choices=("auto", "joint", "prioritized"), help="overrides planner.method"
     )
     p.add_argument("--time-limit", type=_positive(), help="stop the search after S seconds")
+    from fleetplan.cli_extra import clcbs_options  # light: argparse only
+
+    clcbs_options(p)
 
     p = add("verify", cmd_verify, "check a result independently, from its samples alone")
     p.add_argument("scenario")

@@ -361,7 +361,10 @@ class FleetCost:
                 cand = np.concatenate([cand, np.repeat(cand[:, -1:], pad, axis=1)], axis=1)
             c_win = _window_boxes(cand, w, n_win)  # (P, n_win, 4)
             margin = self.settings.margin
-            reach = self.traffic.separation[i][None, :, None] + margin + 1e-9
+            # The exact test subtracts both chord deviations, so the boxes must be compared with
+            # them added, or windows in that band would be skipped.
+            band = margin + dev[i] + tdev[None, :, None] + 1e-9
+            reach = self.traffic.separation[i][None, :, None] + band
             gap_x = np.maximum(
                 c_win[:, None, :, 0] - t_win[None, :, :, 2], t_win[None, :, :, 0] - c_win[:, None, :, 2]
             )

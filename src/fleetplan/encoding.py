@@ -48,6 +48,7 @@ class VehicleEncoding:
     directions: tuple[int, ...]
     timing: bool = False
     delay_max: float = 0.0
+    min_scale: float = 0.0  # m, see chords()
 
     @classmethod
     def direct(
@@ -91,9 +92,14 @@ class VehicleEncoding:
         return np.concatenate([start, via, goal], axis=-2)
 
     def chords(self) -> FloatArray:
-        """Straight distance of each piece between the initial poses, ``(pieces,)``."""
+        """Length scale of each piece for its (d1, d2) bounds, ``(pieces,)``.
+
+        The straight distance between the initial poses; a very short piece (a turn on the
+        spot) gets ``min_scale`` instead, so its loop can be as large as the limits need.
+        """
         p = self.poses()
-        return np.maximum(np.linalg.norm(np.diff(p[:, :2], axis=0), axis=-1), 1e-3)
+        chord = np.linalg.norm(np.diff(p[:, :2], axis=0), axis=-1)
+        return np.where(chord < 0.25 * self.min_scale, self.min_scale, np.maximum(chord, 1e-3))
 
     def bounds(self) -> tuple[FloatArray, FloatArray]:
         chords = np.repeat(self.chords(), 2)
@@ -118,7 +124,14 @@ class VehicleEncoding:
 
     def with_timing(self, timing: bool, delay_max: float) -> VehicleEncoding:
         return VehicleEncoding(
-            self.start, self.goal, self.via, self.via_half_width, self.directions, timing, delay_max
+            self.start, self.goal, self.via, self.via_half_width, self.directions, timing,
+            delay_max, self.min_scale,
+        )
+
+    def with_scale(self, min_scale: float) -> VehicleEncoding:
+        return VehicleEncoding(
+            self.start, self.goal, self.via, self.via_half_width, self.directions, self.timing,
+            self.delay_max, min_scale,
         )
 
     def decode(self, x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:

@@ -13,8 +13,6 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-import numpy as np
-
 KINDS = ("swap", "crossing", "random")
 
 
@@ -24,15 +22,17 @@ def _limits(v_max: float, a_max: float) -> dict[str, float]:
 
 def swap(n: int, *, radius_m: float | None = None, vehicle_radius: float = 0.25) -> dict[str, Any]:
     """N vehicles on a circle, each to the antipodal point, facing its direction of travel."""
+    import numpy as np  # here, not at import: `fleetplan --help` stays numpy-free
+
     spacing = 4.0 * vehicle_radius + 0.3
     ring = radius_m if radius_m is not None else max(2.0, n * spacing / (2 * np.pi))
     vehicles = []
     for k in range(n):
         a = 2 * np.pi * k / n
-        start = [ring * np.cos(a), ring * np.sin(a), float(np.mod(a + np.pi + np.pi, 2 * np.pi) - np.pi)]
+        start = [float(ring * np.cos(a)), float(ring * np.sin(a)), float(np.mod(a + 2 * np.pi, 2 * np.pi) - np.pi)]
         goal = [-start[0], -start[1], start[2]]
         vehicles.append({"id": f"v{k}", "start": start, "goal": goal, "radius": vehicle_radius})
-    m = ring + 1.0 + vehicle_radius
+    m = float(ring + 1.0 + vehicle_radius)
     return {
         "name": f"swap-{n}",
         "description": f"{n} vehicles on a circle of radius {ring:.2f} m swap to the opposite point",
@@ -44,6 +44,8 @@ def swap(n: int, *, radius_m: float | None = None, vehicle_radius: float = 0.25)
 
 def crossing(n: int, *, gap: float = 1.2, vehicle_radius: float = 0.25) -> dict[str, Any]:
     """Two groups: n//2 drive east along horizontal lanes, the rest north along vertical ones."""
+    import numpy as np  # here, not at import: `fleetplan --help` stays numpy-free
+
     east = n // 2 + n % 2
     north = n - east
     length = max(east, north) * gap + 4.0
@@ -78,6 +80,8 @@ def random_scene(
     Start-goal pairs are at least ``min_distance`` apart; all draws come from one seeded
     generator, so the same arguments give the same scenario.
     """
+    import numpy as np  # here, not at import: `fleetplan --help` stays numpy-free
+
     rng = np.random.default_rng(seed)
     side = float(np.sqrt(n / density))
     sep = 2 * vehicle_radius + 0.1

@@ -255,7 +255,11 @@ def discretise(
     legs = np.linalg.norm(np.diff(cp, axis=-2), axis=-1).sum(axis=-1)  # (*B, P)
     d1_nodes = d1_all[..., :n, :]
     speed_nodes = np.hypot(d1_nodes[..., 0], d1_nodes[..., 1]).min(axis=-1)  # (*B, P)
-    regularity = (speed_nodes / np.maximum(legs, 1e-12)).min(axis=-1)
+    regularity = speed_nodes / np.maximum(legs, 1e-12)  # (*B, P)
+    # A cusp between two nodes: neighbouring tangents point apart (the direction of travel
+    # reverses inside the interval), which the node speeds alone can miss.
+    dots = (d1_nodes[..., :-1, :] * d1_nodes[..., 1:, :]).sum(axis=-1)
+    regularity = np.where((dots < 0).any(axis=-1), 0.0, regularity).min(axis=-1)
     return PathGrid(s, points, kappa, kappa_max, stop, piece, u0, u1, regularity)
 
 

@@ -144,6 +144,10 @@ def plan(
     from fleetplan.routing import initial_encodings  # via-points around obstacles
 
     encodings = initial_encodings(scenario, obstacles)
+    # A turn on the spot needs room: the radius of a full-speed turn, v_max^2 / a_r_max.
+    encodings = [
+        e.with_scale(s.v_max**2 / s.a_r_max) for e, s in zip(encodings, specs)
+    ]
     ctx = SearchContext(
         scenario=scenario,
         specs=specs,

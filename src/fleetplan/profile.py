@@ -307,6 +307,9 @@ def time_optimal_profile(
             raise ValueError("path: time_optimal_profile takes one curve, control points (4, 2)")
         path = BezierPath.single(path)
     if nodes_per_piece is None:
+        # The grid must resolve the shortest acceleration phase, v_max^2 / (2 a_t_max), too:
+        # with tiny limits that is shorter than the default spacing.
+        ds = min(ds, limits.v_max**2 / (2.0 * limits.a_t_max) / 20.0)
         per_piece = CubicBezier(path.segments).arc_length(64)
         nodes_per_piece = int(np.clip(np.ceil(per_piece.max() / ds), 64, 20000)) + 1
     grid = path.grid(nodes_per_piece)

@@ -79,7 +79,7 @@ class VehicleTrajectory:
         directions = list(self.directions) or [1] * len(self.segments)
         return {
             "id": self.id,
-            "finish_time": float(self.finish_time),
+            "finish_time": _finite_or_none(self.finish_time),
             "departure": float(self.departure),
             "speed_scale": float(self.speed_scale),
             "path_length": float(self.path_length),
@@ -94,7 +94,7 @@ class VehicleTrajectory:
         directions = tuple(int(d) for d in data.get("directions") or [1] * len(segments))
         return cls(
             id=str(data["id"]),
-            finish_time=float(data["finish_time"]),
+            finish_time=_number(data["finish_time"], float("inf")),
             segments=segments,
             samples=Samples.from_dict(data["samples"]),
             directions=directions,
@@ -119,21 +119,21 @@ class Violation:
         return {
             "kind": self.kind,
             "vehicles": list(self.vehicles),
-            "time": float(self.time),
-            "position": [float(self.position[0]), float(self.position[1])],
-            "amount": float(self.amount),
+            "time": _finite_or_none(self.time),
+            "position": [_finite_or_none(self.position[0]), _finite_or_none(self.position[1])],
+            "amount": _finite_or_none(self.amount),
             "message": self.message,
         }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Violation:
-        pos = data.get("position") or [float("nan"), float("nan")]
+        pos = data.get("position") or [None, None]
         return cls(
             kind=str(data["kind"]),
             vehicles=tuple(data.get("vehicles", ())),
-            time=float(data.get("time", float("nan"))),
-            position=(float(pos[0]), float(pos[1])),
-            amount=float(data.get("amount", 0.0)),
+            time=_number(data.get("time")),
+            position=(_number(pos[0]), _number(pos[1])),
+            amount=_number(data.get("amount"), 0.0),
             message=str(data.get("message", "")),
         )
 
@@ -162,8 +162,8 @@ class Plan:
             "format": RESULT_FORMAT,
             "scenario": self.scenario,
             "feasible": bool(self.feasible),
-            "makespan": float(self.makespan),
-            "min_separation": float(self.min_separation),
+            "makespan": _finite_or_none(self.makespan),
+            "min_separation": _finite_or_none(self.min_separation),  # null: fewer than two vehicles
             "dt": float(self.dt),
             "vehicles": [v.to_dict() for v in self.vehicles],
             "violations": [v.to_dict() for v in self.violations],
@@ -172,7 +172,8 @@ class Plan:
 
     def to_json(self, path: str | os.PathLike[str]) -> Path:
         """Write the plan atomically: a temporary file in the same folder, then a rename."""
-        return atomic_write_text(path, json.dumps(self.to_dict(), separators=(",", ":")))
+        text = json.dumps(self.to_dict(), separators=(",", ":"), allow_nan=False)
+        return atomic_write_text(path, text)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Plan:
@@ -181,8 +182,8 @@ class Plan:
         return cls(
             scenario=str(data["scenario"]),
             feasible=bool(data["feasible"]),
-            makespan=float(data["makespan"]),
-            min_separation=float(data["min_separation"]),
+            makespan=_number(data["makespan"], float("inf")),
+            min_separation=_number(data["min_separation"], float("inf")),
             dt=float(data["dt"]),
             vehicles=tuple(VehicleTrajectory.from_dict(v) for v in data["vehicles"]),
             planner=dict(data.get("planner", {})),
@@ -213,7 +214,20 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
     return target
 
 
+def _finite_or_none(x: float) -> float | None:
+    """Standard JSON has no NaN or Infinity: a non-finite number is written as null."""
+    x = float(x)
+    return x if np.isfinite(x) else None
+
+
+def _number(x: Any, default: float = float("nan")) -> float:
+    """Inverse of :func:`_finite_or_none`; null reads as ``default``."""
+    return default if x is None else float(x)
+
+
 def _jsonable(value: Any) -> Any:
+    if isinstance(value, float):
+        return _finite_or_none(value)
     if isinstance(value, dict):
         return {str(k): _jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -221,7 +235,7 @@ def _jsonable(value: Any) -> Any:
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):
-        return value.item()
+        return _jsonable(value.item())
     return value
 
 

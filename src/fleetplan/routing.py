@@ -304,6 +304,29 @@ def _inside_workspace(p: FloatArray, obstacles: ObstacleField, radius: float) ->
     return x0 + radius <= p[0] <= x1 - radius and y0 + radius <= p[1] <= y1 - radius
 
 
+def turnaround_via(start: FloatArray, goal: FloatArray, radius: float) -> VehicleEncoding | None:
+    """A via-point for a goal straight behind or ahead with a reversed heading.
+
+    When both headings lie along the chord, all four control points of a single cubic lie on
+    one line; unless both point from start to goal, that curve doubles back on itself (a cusp).
+    A via-point beside the midpoint, heading along the chord, turns it into two U-turns.
+    """
+    chord = goal[:2] - start[:2]
+    length = float(np.hypot(*chord))
+    if length < 1e-9:
+        return None
+    phi = float(np.arctan2(chord[1], chord[0]))
+    a0, ag = _wrap(start[2] - phi), _wrap(goal[2] - phi)
+    if abs(np.sin(a0)) > 0.05 or abs(np.sin(ag)) > 0.05 or (np.cos(a0) > 0 and np.cos(ag) > 0):
+        return None
+    side = max(0.5 * length, 4.0 * radius, 0.5)
+    left = np.array([-np.sin(phi), np.cos(phi)])
+    mid = 0.5 * (start[:2] + goal[:2]) + side * left
+    via = np.array([[mid[0], mid[1], phi]])
+    half = np.array([[0.5 * side, 0.5 * side, 0.8]])
+    return VehicleEncoding(start, goal, via, half, (1, 1))
+
+
 def route_encoding(
     start: FloatArray, goal: FloatArray, radius: float, obstacles: ObstacleField
 ) -> VehicleEncoding:
@@ -314,6 +337,9 @@ def route_encoding(
         return bool(router.segments_free(np.asarray(a)[None], np.asarray(b)[None])[0])
 
     if clear(start[:2], goal[:2]):
+        turn = turnaround_via(start, goal, radius)
+        if turn is not None:
+            return turn
         return VehicleEncoding.direct(start, goal)
     via: list[FloatArray] | None = None
     d_line = segment_point_distance(start[None, :2], goal[None, :2], obstacles.centers)  # (C,)

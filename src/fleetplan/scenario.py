@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import os
 import re
 import stat
@@ -535,6 +536,7 @@ class Scenario(_Model):
     def _consistent(self) -> Self:
         checks: tuple[Callable[[], tuple[int, tuple[str, str] | None]], ...] = (
             self._check_ids,
+            self._check_moves,
             self._check_workspace,
             self._check_obstacles,
             lambda: self._check_separation("start"),
@@ -549,6 +551,22 @@ class Scenario(_Model):
         if first is not None:
             _fail(first[1], field=first[0], more=total - 1)
         return self
+
+    def _check_moves(self) -> tuple[int, tuple[str, str] | None]:
+        """A goal pose equal to the start pose leaves nothing to plan: refused, not guessed at."""
+        count, first = 0, None
+        for i, v in enumerate(self.vehicles):
+            same_place = math.hypot(v.goal[0] - v.start[0], v.goal[1] - v.start[1]) <= 1e-9
+            turn = abs(math.remainder(v.goal[2] - v.start[2], 2 * math.pi))
+            if same_place and turn <= 1e-9:
+                count += 1
+                if first is None:
+                    first = (
+                        f"vehicles[{i}].goal",
+                        "equals its start pose: a vehicle that stays put needs no plan "
+                        "(remove it, or model it as a circle obstacle)",
+                    )
+        return count, first
 
     def _check_ids(self) -> tuple[int, tuple[str, str] | None]:
         seen: dict[str, int] = {}
@@ -777,6 +795,13 @@ _Loader.add_implicit_resolver(
 
 
 def _parse_yaml(text: str, source: str) -> Any:
+    if text.lstrip().startswith("{"):
+        # JSON is YAML, except that YAML rejects JSON's UTF-16 surrogate-pair escapes
+        # ("\ud83d\ude80", what json.dumps writes for an emoji): JSON goes to json first.
+        try:
+            return json.loads(text, parse_constant=_reject_constant)
+        except (ValueError, RecursionError):
+            pass  # not strict JSON: let YAML read it and report
     try:
         return yaml.load(text, Loader=_Loader)  # _Loader is a SafeLoader: no arbitrary objects
     except yaml.MarkedYAMLError as exc:
@@ -796,6 +821,10 @@ def _parse_yaml(text: str, source: str) -> Any:
         raise ScenarioError(source, "YAML nesting too deep") from None
     except Exception as exc:  # e.g. a date 2024-13-45 or an int with 10^5 digits
         raise ScenarioError(source, f"invalid YAML: {exc}") from exc
+
+
+def _reject_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not a finite number")
 
 
 def load_document(path: str | os.PathLike[str]) -> dict[str, Any]:

@@ -44,6 +44,9 @@ the acceleration limits hold (which the acceleration checks verify).
 
 from __future__ import annotations
 
+import sys
+import types
+
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -1333,3 +1336,18 @@ def _jsonable(value: Any) -> Any:
     if isinstance(value, np.integer):
         return int(value)
     return value
+
+
+class _CallableModule(types.ModuleType):
+    """``fleetplan.verify(sc, plan)`` keeps working after ``import fleetplan.verify``.
+
+    Importing the submodule makes the import system set the package attribute ``verify`` to the
+    module, hiding the function of the same name that ``fleetplan.verify`` is documented as;
+    calling the module calls the function.
+    """
+
+    def __call__(self, *args: Any, **kwargs: Any) -> VerifyReport:
+        return verify(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule
