@@ -52,38 +52,12 @@ def load(path: Path | None) -> tuple[Scenario, str]:
 
 def joint_fleet_cost(scenario: Scenario):
     """The FleetCost of the joint search, built as ``planner.plan`` builds it."""
-    from fleetplan.cost import CostSettings, VehicleSpec
-    from fleetplan.obstacles import ObstacleField
     from fleetplan.planner import SearchContext
-    from fleetplan.routing import initial_encodings
-    from fleetplan.swarm import SwarmSettings
 
     cfg = scenario.planner
     n = len(scenario.vehicles)
-    obstacles = ObstacleField.from_scenario(scenario)
-    ctx = SearchContext(
-        scenario=scenario,
-        specs=[VehicleSpec.from_scenario(scenario, i) for i in range(n)],
-        encodings=initial_encodings(scenario, obstacles),
-        obstacles=obstacles,
-        separation=scenario.separation_matrix(),
-        cost=CostSettings(
-            kind=cfg.cost,
-            nodes_per_piece=cfg.nodes_per_piece,
-            dt_check=cfg.dt_check,
-            k_t=cfg.k_t,
-            k_nd_restricted=cfg.k_nd_restricted,
-            k_nd_safe=cfg.k_nd_safe,
-        ),
-        swarm=SwarmSettings(
-            cfg.particles, cfg.iterations, cfg.c0, cfg.c1, cfg.c2, cfg.velocity_clamp
-        ),
-        rng=np.random.default_rng(cfg.seed),
-        deadline=math.inf,
-        progress=None,
-        interrupted=None,
-    )
-    if cfg.timing == "on":  # plan() then searches delays and speed scales too
+    ctx = SearchContext.build(scenario, cfg.seed)
+    if cfg.timing != "off":  # plan() then searches delays and speed scales too
         ctx.encodings = [e.with_timing(True, 1.0) for e in ctx.encodings]
     return ctx.fleet_cost(list(range(n)))
 

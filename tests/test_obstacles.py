@@ -17,13 +17,12 @@ import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from fleetplan.cost import CostSettings, FleetCost, VehicleSpec
+from fleetplan.cost import FleetCost, VehicleSpec
 from fleetplan.geometry import CubicBezier
 from fleetplan.obstacles import ObstacleField
-from fleetplan.planner import SearchContext, plan, search_step, solo_optimum
+from fleetplan.planner import SearchContext, plan, solo_optimum
 from fleetplan.routing import MARGIN_FRACTION, MARGIN_M, initial_encodings, tangent_via_points
 from fleetplan.scenario import Scenario
-from fleetplan.swarm import SwarmSettings
 from fleetplan.verify import verify
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "examples" / "scenarios"
@@ -232,31 +231,10 @@ def test_round_obstacle_swarm_within_3_percent_of_grid() -> None:
     obstacles = ObstacleField.from_scenario(sc)
     specs = [VehicleSpec.from_scenario(sc, 0)]
     # The planner's context and solo stage, built and run as plan() does.
-    ctx = SearchContext(
-        scenario=sc,
-        specs=specs,
-        encodings=initial_encodings(sc, obstacles),
-        obstacles=obstacles,
-        separation=sc.separation_matrix(),
-        cost=CostSettings(
-            kind=cfg.cost,
-            nodes_per_piece=cfg.nodes_per_piece,
-            dt_check=search_step(cfg.dt_check, specs),
-            k_t=cfg.k_t,
-            k_nd_restricted=cfg.k_nd_restricted,
-            k_nd_safe=cfg.k_nd_safe,
-        ),
-        swarm=SwarmSettings(
-            cfg.particles, cfg.iterations, cfg.c0, cfg.c1, cfg.c2, cfg.velocity_clamp
-        ),
-        rng=np.random.default_rng(cfg.seed),
-        deadline=np.inf,
-        progress=None,
-        interrupted=None,
-    )
+    ctx = SearchContext.build(sc, cfg.seed)
     solo_x, _ = solo_optimum(ctx)
     encoding = ctx.encodings[0]  # the route shape the solo stage chose
-    # solo_optimum's cost: the search settings on a grid twice as fine.
+    # A cost on a grid twice as fine as the search's, the same for the grid and the swarm.
     fine = replace(ctx.cost, nodes_per_piece=2 * ctx.cost.nodes_per_piece)
     fc = FleetCost(specs, [encoding], np.zeros((1, 1)), obstacles, fine)
     assert fc.dim == 7  # d1, d2 of two pieces; x, y, heading of the via-point

@@ -30,7 +30,21 @@ _EXPORTS = {
     "VerifyReport": "fleetplan.verify",
 }
 
-__all__ = sorted(_EXPORTS) + ["__version__"]
+__all__ = [
+    "BezierPath",
+    "CubicBezier",
+    "Limits",
+    "Plan",
+    "Scenario",
+    "ScenarioError",
+    "VehicleTrajectory",
+    "VelocityProfile",
+    "VerifyReport",
+    "__version__",
+    "plan",
+    "time_optimal_profile",
+    "verify",
+]
 
 
 def __getattr__(name: str) -> Any:

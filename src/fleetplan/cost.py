@@ -239,12 +239,15 @@ class FleetCost:
     def evaluate(self, x: FloatArray) -> Evaluation:
         x = np.atleast_2d(np.asarray(x, dtype=float))
         p = x.shape[0]
-        f = len(self.specs)
         self.evaluations += p
         parts = self.profiles(x)
         finish = np.stack([d + prof.duration / s for _, prof, d, s in parts], axis=1)  # (P, F)
         violation = np.zeros(p)
-        cps = [enc.decode(x[:, sl])[0] for enc, sl in zip(self.encodings, self.slices)] if not self.obstacles.empty else []
+        cps = (
+            []
+            if self.obstacles.empty
+            else [enc.decode(x[:, sl])[0] for enc, sl in zip(self.encodings, self.slices)]
+        )
         for k, ((grid, prof, _, _), spec) in enumerate(zip(parts, self.specs)):
             # The fine final grid sees curvature peaks between the search nodes: keep a margin.
             kmax = spec.curvature_max * (1.0 - self.settings.curvature_margin)

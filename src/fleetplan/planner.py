@@ -63,6 +63,49 @@ class SearchContext:
     evaluations: int = 0
     stages: dict[str, Any] = field(default_factory=dict)
 
+    @classmethod
+    def build(
+        cls,
+        scenario: Any,
+        seed: int,
+        deadline: float = np.inf,
+        progress: ProgressFn | None = None,
+        interrupted: Callable[[], bool] | None = None,
+    ) -> SearchContext:
+        """The context :func:`plan` searches in: specs, initial routes, cost and swarm settings."""
+        from fleetplan.routing import initial_encodings  # via-points around obstacles
+
+        cfg = scenario.planner
+        obstacles = ObstacleField.from_scenario(scenario)
+        specs = [VehicleSpec.from_scenario(scenario, i) for i in range(len(scenario.vehicles))]
+        # A turn on the spot needs room: the radius of a full-speed turn, v_max^2 / a_r_max.
+        encodings = [
+            e.with_scale(s.v_max**2 / s.a_r_max)
+            for e, s in zip(initial_encodings(scenario, obstacles), specs)
+        ]
+        return cls(
+            scenario=scenario,
+            specs=specs,
+            encodings=encodings,
+            obstacles=obstacles,
+            separation=scenario.separation_matrix(),
+            cost=CostSettings(
+                kind=cfg.cost,
+                nodes_per_piece=cfg.nodes_per_piece,
+                dt_check=search_step(cfg.dt_check, specs),
+                k_t=cfg.k_t,
+                k_nd_restricted=cfg.k_nd_restricted,
+                k_nd_safe=cfg.k_nd_safe,
+            ),
+            swarm=SwarmSettings(
+                cfg.particles, cfg.iterations, cfg.c0, cfg.c1, cfg.c2, cfg.velocity_clamp
+            ),
+            rng=np.random.default_rng(seed),
+            deadline=deadline,
+            progress=progress,
+            interrupted=interrupted,
+        )
+
     def should_stop(self) -> bool:
         if self.interrupted is not None and self.interrupted():
             return True
@@ -139,35 +182,8 @@ def plan(
     if method == "auto":
         method = "joint" if n <= JOINT_MAX else "prioritized"
 
-    obstacles = ObstacleField.from_scenario(scenario)
-    specs = [VehicleSpec.from_scenario(scenario, i) for i in range(n)]
-    from fleetplan.routing import initial_encodings  # via-points around obstacles
-
-    encodings = initial_encodings(scenario, obstacles)
-    # A turn on the spot needs room: the radius of a full-speed turn, v_max^2 / a_r_max.
-    encodings = [
-        e.with_scale(s.v_max**2 / s.a_r_max) for e, s in zip(encodings, specs)
-    ]
-    ctx = SearchContext(
-        scenario=scenario,
-        specs=specs,
-        encodings=encodings,
-        obstacles=obstacles,
-        separation=scenario.separation_matrix(),
-        cost=CostSettings(
-            kind=cfg.cost,
-            nodes_per_piece=cfg.nodes_per_piece,
-            dt_check=search_step(cfg.dt_check, specs),
-            k_t=cfg.k_t,
-            k_nd_restricted=cfg.k_nd_restricted,
-            k_nd_safe=cfg.k_nd_safe,
-        ),
-        swarm=SwarmSettings(cfg.particles, cfg.iterations, cfg.c0, cfg.c1, cfg.c2, cfg.velocity_clamp),
-        rng=np.random.default_rng(seed),
-        deadline=deadline,
-        progress=progress,
-        interrupted=interrupted,
-    )
+    ctx = SearchContext.build(scenario, seed, deadline, progress, interrupted)
+    specs = ctx.specs
 
     solo_x, solo_time = solo_optimum(ctx)
     # Departure delays and speed scales: on unless switched off. Some conflicts cannot be solved

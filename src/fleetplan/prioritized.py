@@ -253,7 +253,7 @@ def refine(ctx: SearchContext, xs: dict[int, FloatArray]) -> dict[int, FloatArra
         traffic = _traffic(ctx, late, others, [], max((finish[j] for j in others), default=0.0))
         fc: FleetCost = ctx.fleet_cost(late, traffic)
         current = np.concatenate([xs[i] for i in late])
-        x, cost = ctx.run_swarm(fc, "refine", current[None])
+        x, _ = ctx.run_swarm(fc, "refine", current[None])
         ev = fc.evaluate(x[None])
         new_late = float(ev.finish.max())
         rest = float(max((finish[j] for j in others), default=0.0))

@@ -563,8 +563,10 @@ class Scenario(_Model):
                 if first is None:
                     first = (
                         f"vehicles[{i}].goal",
-                        "equals its start pose: a vehicle that stays put needs no plan "
-                        "(remove it, or model it as a circle obstacle)",
+                        (
+                            "equals its start pose: a vehicle that stays put needs no plan "
+                            "(remove it, or model it as a circle obstacle)"
+                        ),
                     )
         return count, first
 

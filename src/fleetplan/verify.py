@@ -44,10 +44,9 @@ the acceleration limits hold (which the acceleration checks verify).
 
 from __future__ import annotations
 
+import math
 import sys
 import types
-
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
