@@ -80,13 +80,7 @@ def test_generated_scene_is_feasible_and_verified(scene_plans, name: str, record
     "name",
     [
         "swap-4",
-        pytest.param(
-            "swap-8",
-            marks=pytest.mark.xfail(
-                strict=False,
-                reason="measured makespan ratio 1.57, then 1.42 at a61058c (issue: large fleets)",
-            ),
-        ),
+        "swap-8",  # 1.399 (seed 0): it was 1.57, then 1.42, before the wider joint refinement
         "crossing-10",
     ],
 )

@@ -10,7 +10,7 @@ the makespan is at least its time); ties by id. When a vehicle finds no feasible
 the front of the order and the round starts again (up to ``RETRIES`` orders, within the time
 limit); the best round (fewest failures, then makespan) is kept.
 
-Then joint refinement: the vehicles that finish last (within 2 % of the makespan, at most
+Then joint refinement: the vehicles that finish last (within 10 % of the makespan, at most
 ``REFINE_GROUP``) are searched jointly against all others, a few rounds, keeping a change only
 when the plan stays feasible and the makespan shrinks.
 """
@@ -32,7 +32,7 @@ if TYPE_CHECKING:
 FloatArray = NDArray[np.float64]
 
 RETRIES = 3
-REFINE_GROUP = 3
+REFINE_GROUP = 6
 REFINE_ROUNDS = 3
 SOLO_PARTICLES = 20
 SOLO_ITERATIONS = 30
@@ -248,12 +248,14 @@ def refine(ctx: SearchContext, xs: dict[int, FloatArray]) -> dict[int, FloatArra
             break
         finish = np.array([_finish(ctx, i, xs[i]) for i in range(n)])
         makespan = float(finish.max())
-        late = [int(i) for i in np.argsort(-finish) if finish[i] >= 0.98 * makespan][:REFINE_GROUP]
+        late = [int(i) for i in np.argsort(-finish) if finish[i] >= 0.9 * makespan][:REFINE_GROUP]
         others = {j: xs[j] for j in range(n) if j not in late}
         traffic = _traffic(ctx, late, others, [], max((finish[j] for j in others), default=0.0))
         fc: FleetCost = ctx.fleet_cost(late, traffic)
         current = np.concatenate([xs[i] for i in late])
-        x, _ = ctx.run_swarm(fc, "refine", current[None])
+        # Twice the iterations: the refined vehicles are few and decide the makespan.
+        refine_settings = replace(ctx.swarm, iterations=2 * ctx.swarm.iterations)
+        x, _ = ctx.run_swarm(fc, "refine", current[None], refine_settings)
         ev = fc.evaluate(x[None])
         new_late = float(ev.finish.max())
         rest = float(max((finish[j] for j in others), default=0.0))
