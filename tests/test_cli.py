@@ -641,3 +641,22 @@ def test_help_does_not_import_numpy() -> None:
         timeout=60,
     )
     assert proc.stderr.strip() == "LIGHT"
+
+
+def test_broken_pipe_elsewhere_is_an_internal_error_and_keeps_stdout(
+    monkeypatch: pytest.MonkeyPatch, capfd: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    """A BrokenPipeError from another pipe (e.g. a Dask connection) is not `fleetplan ... | head`:
+    it is reported (exit 3) and stdout is left alone, so the caller can still print."""
+    from fleetplan import cli
+
+    def broken(args: object) -> int:
+        raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(cli, "cmd_validate", broken)
+    code = cli.main(["validate", str(tmp_path / "x.yaml")])
+    assert code == 3
+    print("still here")
+    out, err = capfd.readouterr()
+    assert "still here" in out
+    assert "internal error" in err

@@ -593,7 +593,11 @@ def _run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except BrokenPipeError:  # output piped into e.g. `head`: not an error of ours
+    except BrokenPipeError as exc:  # output piped into e.g. `head`: not an error of ours
+        if not _stdout_broken():
+            # Some other pipe (a Dask connection, a subprocess): a real failure.
+            print(f"fleetplan: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+            return EXIT_INTERNAL
         _silence_stdout()
         return EXIT_OK
     except OSError as exc:  # a file that cannot be written (disk full, permissions, ...)
@@ -613,6 +617,17 @@ def _run(args: argparse.Namespace) -> int:
 
 def _one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split())
+
+
+def _stdout_broken() -> bool:
+    """Whether our own standard output is the pipe that broke."""
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        return True
+    except (OSError, ValueError, AttributeError):
+        return False
+    return False
 
 
 def _silence_stdout() -> None:
