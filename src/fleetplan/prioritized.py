@@ -155,6 +155,8 @@ def prioritized_search(
             traffic = _traffic(ctx, [i], fixed, parked, horizon)
             fc = ctx.fleet_cost([i], traffic)
             initial = _seeds(seeds[i], ctx.encodings[i].delay_max, settings.particles // 2)
+            if initial.shape[1] != fc.dim:  # should not happen: seeds follow the encodings
+                initial = fc.initial()[None]
             x, cost = ctx.run_swarm(fc, f"vehicle {rank + 1}/{n} ({ids[i]})", initial, settings)
             if cost >= 1e3 and not ctx.should_stop():
                 before = ctx.encodings[i]
@@ -170,6 +172,8 @@ def prioritized_search(
                     fixed[j] = seeds[j]
                     failures.append(j)
                 break
+        if failures and not ctx.should_stop():
+            failures = _repair(ctx, fixed, failures, seeds, settings)
         makespan = max(_finish(ctx, j, x) for j, x in fixed.items())
         score = (len(failures), makespan)
         if best is None or score < best[:2]:
@@ -186,6 +190,46 @@ def prioritized_search(
     if best[0] == 0:
         xs = refine(ctx, xs)
     return [xs[i] for i in range(n)]
+
+
+def _repair(
+    ctx: SearchContext,
+    fixed: dict[int, FloatArray],
+    failures: list[int],
+    seeds: list[FloatArray],
+    settings: Any,
+) -> list[int]:
+    """Re-plan only the failed vehicles, each against all the others, before a full retry.
+
+    A vehicle fails against the ones planned before it; the ones planned after it have since
+    avoided its (infeasible) trajectory, so against the complete picture a fresh search with
+    the larger swarm and the other route shapes often succeeds. Returns the vehicles still
+    failing.
+    """
+    still: list[int] = []
+    bigger = replace(settings, particles=ctx.swarm.particles, iterations=ctx.swarm.iterations)
+    for i in failures:
+        if ctx.should_stop():
+            still.append(i)
+            continue
+        others = {j: x for j, x in fixed.items() if j != i}
+        horizon = max([_finish(ctx, j, x) for j, x in others.items()] + [0.0])
+        traffic = _traffic(ctx, [i], others, [], horizon)
+        fc = ctx.fleet_cost([i], traffic)
+        seed_rows = _seeds(seeds[i], ctx.encodings[i].delay_max, bigger.particles // 2)
+        rows = [r for r in (fixed[i][None], seed_rows) if r.shape[1] == fc.dim]
+        x, cost = ctx.run_swarm(fc, f"repair {ctx.specs[i].id}", np.vstack(rows), bigger)
+        if cost >= 1e3 and not ctx.should_stop():
+            before = ctx.encodings[i]
+            x, cost = _rescue(ctx, i, others, [], traffic, bigger, (x, cost))
+            if ctx.encodings[i] is not before:  # a new route shape: later rounds start from it
+                seeds[i] = x.copy()
+                seeds[i][-2:] = (0.0, 1.0)
+        fixed[i] = x
+        if cost >= 1e3:
+            still.append(i)
+    ctx.stages["repaired"] = ctx.stages.get("repaired", 0) + len(failures) - len(still)
+    return still
 
 
 def _rescue(
