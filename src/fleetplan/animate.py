@@ -17,8 +17,7 @@ import math
 import os
 import re
 import tempfile
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -42,7 +41,7 @@ from fleetplan.plot import (
     _separation_matrix,
     plan_title,
 )
-from fleetplan.result import Plan
+from fleetplan.result import Plan, atomic_path
 
 if TYPE_CHECKING:
     from fleetplan.scenario import Scenario
@@ -407,7 +406,7 @@ def animate(
         )
         writer.frame_format = "png"
 
-    with _atomic_output(target) as tmp:
+    with atomic_path(target) as tmp:  # an interrupted run never leaves half an animation
         if suffix == ".html":
             with tempfile.TemporaryDirectory() as work:
                 player = Path(work, "player.html")
@@ -436,24 +435,6 @@ def _render(
         for state in states:
             artists.update(state)
             writer.grab_frame()
-
-
-@contextmanager
-def _atomic_output(target: Path) -> Iterator[Path]:
-    """Yield a temporary path next to ``target`` (same suffix: ffmpeg picks the container from
-    it); on success rename it onto ``target``, on any failure delete it. An interrupted run thus
-    never leaves a half-written animation."""
-    fd, name = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=target.suffix, dir=target.parent)
-    os.close(fd)
-    tmp = Path(name)
-    try:
-        yield tmp
-        # mkstemp creates the file private (0600); an animation is meant to be shared.
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, target)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 # matplotlib's player draws its button icons with Font Awesome from a CDN, which leaves blank

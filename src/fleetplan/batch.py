@@ -916,22 +916,15 @@ def plot_summary(
 
 def save_summary_plot(csv_path: str | os.PathLike[str], png: str | os.PathLike[str]) -> Path:
     """:func:`plot_summary` of a batch CSV, saved as a PNG (atomically); returns the path."""
-    import tempfile
+    from fleetplan.result import atomic_path
 
     rows = read_rows(csv_path)
     if not rows:
         raise BatchError(f"{csv_path}: no rows to plot")
     axes = plot_summary(rows)
     target = Path(png)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".png", dir=target.parent)
-    os.close(fd)
-    try:
+    with atomic_path(target) as tmp:
         axes[0].figure.savefig(tmp, dpi=120, format="png")
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     return target
 
 

@@ -12,7 +12,6 @@ no figures open in ``pyplot``.
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -526,17 +525,10 @@ def _agg_figure(figsize: tuple[float, float]) -> Figure:
 
 def _save_atomic(fig: Figure, target: Path, dpi: int) -> Path:
     """Save a PNG so readers see the old file or the complete new one, never half of it."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fig.savefig(fh, format="png", dpi=dpi)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; figures are meant to be shared
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    from fleetplan.result import atomic_path
+
+    with atomic_path(target) as tmp:
+        fig.savefig(tmp, format="png", dpi=dpi)
     return target
 
 

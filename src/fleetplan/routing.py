@@ -17,6 +17,12 @@ headings together with every piece's (d1, d2):
 A via-point's heading is the bisector of the route's directions before and after it. Obstacles
 are inflated a little more (``MARGIN``) than the vehicle radius so a smooth curve through a
 corner-hugging route still has room.
+
+Three more cases a single cubic cannot do: two vehicles head-on along one line both keep right
+through a via-point (:func:`keep_right_encoding`); a goal straight behind or ahead with a
+reversed heading gets a turn-around via-point (:func:`turnaround_via`); with reverse gear,
+:func:`candidate_encodings` adds route shapes with cusps (backing out, backing in, both, all
+reverse) for the solo search to choose from.
 """
 
 from __future__ import annotations
@@ -103,24 +109,6 @@ def keep_right_encoding(enc: VehicleEncoding, offset: float, obstacles: Obstacle
     via = np.array([[mid[0], mid[1], heading]])
     half = np.array([[0.3 * length, 0.3 * length, 0.8]])
     return VehicleEncoding(enc.start, enc.goal, via, half, (1, 1), enc.timing, enc.delay_max)
-
-
-def inflated_shapes(obstacles: ObstacleField, radius: float) -> list[Any]:
-    """Shapely geometry of every obstacle grown by the vehicle radius (circles exact to 64 sides)."""
-    shapes = [
-        shapely.Point(c).buffer(r + radius, quad_segs=16)
-        for c, r in zip(obstacles.centers, obstacles.radii)
-    ]
-    shapes += [p.buffer(radius, quad_segs=16) if radius > 0 else p for p in obstacles.polygons]
-    return shapes
-
-
-def blocked(a: FloatArray, b: FloatArray, shapes: list[Any]) -> bool:
-    """Eqs. (18)-(19): does the segment a-b meet any (inflated) obstacle?"""
-    if not shapes:
-        return False
-    line = shapely.LineString([a, b])
-    return bool(np.any(shapely.intersects(line, shapes)))
 
 
 def tangent_via_points(
