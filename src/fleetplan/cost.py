@@ -205,19 +205,27 @@ class FleetCost:
         return np.concatenate([e.initial() for e in self.encodings])
 
     # -- pieces of one evaluation ------------------------------------------------------------
-    def profiles(self, x: FloatArray) -> list[tuple[Any, GridProfile, FloatArray, FloatArray]]:
+    def decode(self, x: FloatArray) -> list[tuple[FloatArray, FloatArray, FloatArray]]:
+        """Per free vehicle: control points ``(P, pieces, 4, 2)``, delay ``(P,)``, scale ``(P,)``."""
+        return [enc.decode(x[:, sl]) for enc, sl in zip(self.encodings, self.slices)]
+
+    def profiles(
+        self, x: FloatArray, decoded: list[tuple[FloatArray, FloatArray, FloatArray]] | None = None
+    ) -> list[tuple[Any, GridProfile, FloatArray, FloatArray]]:
         """Per free vehicle: (grid, profile, delay, scale) for particles ``x`` ``(P, dim)``.
 
         Vehicles whose paths have the same pieces and directions are discretised and profiled
-        together in one batch of P x (group size) rows.
+        together in one batch of P x (group size) rows. ``decoded`` is :meth:`decode` of ``x``
+        when the caller has it already.
         """
         p = x.shape[0]
+        decoded_all = self.decode(x) if decoded is None else decoded
         groups: dict[tuple[int, ...], list[int]] = {}
         for i, enc in enumerate(self.encodings):
             groups.setdefault(enc.directions, []).append(i)
         out: list[Any] = [None] * len(self.encodings)
         for directions, members in groups.items():
-            decoded = [self.encodings[i].decode(x[:, self.slices[i]]) for i in members]
+            decoded = [decoded_all[i] for i in members]
             cp = np.concatenate([d[0] for d in decoded])  # (G*P, pieces, 4, 2), vehicle-major
             grid = discretise(cp, self.settings.nodes_per_piece, directions, conservative=False)
             lim = self._limits[members]  # (G, 6)
@@ -240,14 +248,11 @@ class FleetCost:
         x = np.atleast_2d(np.asarray(x, dtype=float))
         p = x.shape[0]
         self.evaluations += p
-        parts = self.profiles(x)
+        decoded = self.decode(x)
+        parts = self.profiles(x, decoded)
         finish = np.stack([d + prof.duration / s for _, prof, d, s in parts], axis=1)  # (P, F)
         violation = np.zeros(p)
-        cps = (
-            []
-            if self.obstacles.empty
-            else [enc.decode(x[:, sl])[0] for enc, sl in zip(self.encodings, self.slices)]
-        )
+        cps = [d[0] for d in decoded]
         for k, ((grid, prof, _, _), spec) in enumerate(zip(parts, self.specs)):
             # The fine final grid sees curvature peaks between the search nodes: keep a margin.
             kmax = spec.curvature_max * (1.0 - self.settings.curvature_margin)
@@ -396,7 +401,7 @@ def _take(obj: Any, rows: slice) -> Any:
     fields = {}
     for name, value in vars(obj).items():
         arr = np.asarray(value)
-        per_row = arr.ndim >= 1 and name not in ("stop", "piece", "u0", "u1")
+        per_row = arr.ndim >= 1 and name not in getattr(type(obj), "SHARED_FIELDS", ())
         fields[name] = value[rows] if per_row else value
     return type(obj)(**fields)
 

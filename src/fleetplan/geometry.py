@@ -12,6 +12,7 @@ arc-length grid that the velocity profile (:mod:`fleetplan.profile`) integrates 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -168,6 +169,9 @@ class PathGrid:
     ``regularity`` ``(*B,)`` the smallest |B'(u)| over the nodes of every piece divided by that
     piece's control-polygon length (a near-cusp of a piece has a regularity near 0).
     """
+
+    #: Fields that describe the grid itself, the same for every batch row.
+    SHARED_FIELDS: ClassVar[tuple[str, ...]] = ("stop", "piece", "u0", "u1")
 
     s: FloatArray
     points: FloatArray

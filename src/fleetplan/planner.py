@@ -62,6 +62,20 @@ class SearchContext:
     interrupted: Callable[[], bool] | None
     evaluations: int = 0
     stages: dict[str, Any] = field(default_factory=dict)
+    #: vehicle -> (encoding, variables, its search-grid (grid, profile, delay, scale)): planned
+    #: vehicles are profiled once, not again for every vehicle planned after them.
+    tracks: dict[int, tuple[Any, bytes, Any]] = field(default_factory=dict)
+
+    def track(self, i: int, x: FloatArray) -> tuple[Any, Any, FloatArray, FloatArray]:
+        """Vehicle i's search-grid (grid, profile, delay, scale) for variables ``x`` ``(dim,)``."""
+        x = np.asarray(x, dtype=float)
+        key = x.tobytes()
+        hit = self.tracks.get(i)
+        if hit is not None and hit[0] is self.encodings[i] and hit[1] == key:
+            return hit[2]
+        part = self.fleet_cost([i]).profiles(x[None])[0]
+        self.tracks[i] = (self.encodings[i], key, part)
+        return part
 
     @classmethod
     def build(

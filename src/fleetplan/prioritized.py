@@ -57,7 +57,7 @@ def blocking_scores(ctx: SearchContext, solo_x: list[FloatArray]) -> FloatArray:
     n = len(ctx.specs)
     pts = []
     for i in range(n):
-        grid, _, _, _ = ctx.fleet_cost([i]).profiles(np.asarray(solo_x[i])[None])[0]
+        grid, _, _, _ = ctx.track(i, solo_x[i])
         pts.append(grid.points[0])
     score = np.zeros(n)
     for i in range(n):
@@ -75,13 +75,14 @@ def blocking_scores(ctx: SearchContext, solo_x: list[FloatArray]) -> FloatArray:
 
 def _trajectory(ctx: SearchContext, i: int, x: FloatArray, times: FloatArray) -> FloatArray:
     """Vehicle i's positions ``(K, 2)`` at ``times`` on the search grid."""
-    fc = ctx.fleet_cost([i])
-    grid, prof, delay, scale = fc.profiles(np.asarray(x)[None])[0]
+    grid, prof, delay, scale = ctx.track(i, x)
     return sample_grid_points(prof, grid.points, times, delay, scale)[0]
 
 
 def _finish(ctx: SearchContext, i: int, x: FloatArray) -> float:
-    return float(ctx.fleet_cost([i]).evaluate(np.asarray(x)[None]).finish[0, 0])
+    """Vehicle i's finish time (s) on the search grid: departure + duration / speed scale."""
+    _, prof, delay, scale = ctx.track(i, x)
+    return float(delay[0] + prof.duration[0] / scale[0])
 
 
 def _traffic(
