@@ -164,8 +164,9 @@ def _dense_traffic_violation(fc: FleetCost, x: np.ndarray):
     grid, prof, delay, scale = fc.profiles(x)[0]
     pos = sample_grid_points(prof, grid.points, times, delay, scale)  # (P, K, 2)
     others = fc.traffic.padded(k)  # (G, K, 2)
-    dev = fc.specs[0].a_bound * dt * dt / 8.0
-    tdev = fc.traffic.a_bound * dt * dt / 8.0
+    # Chord deviation in time, and the polyline's deviation from the curve (the sagitta).
+    dev = fc.specs[0].a_bound * dt * dt / 8.0 + grid.sagitta[:, None, None]
+    tdev = fc.traffic.a_bound * dt * dt / 8.0 + fc.traffic.deviation
     rel = pos[:, None] - others[None]  # (P, G, K, 2)
     dmin = interval_min_distance(rel) - dev - tdev[None, :, None]  # (P, G, K-1)
     gap = dmin - fc.traffic.separation[0][None, :, None]

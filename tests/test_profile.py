@@ -490,8 +490,9 @@ def test_duration_agrees_with_toppra(case):
     expected = toppra_duration(cp, lim["v_max"], lim["a_t_max"], lim["a_r_max"])
     prof = fleetplan.time_optimal_profile(CubicBezier(cp), limits(**lim))
     assert prof.duration == pytest.approx(expected, rel=5e-3)
-    # The final profile takes each node's curvature as the worst of its neighbourhood, so it can
-    # only be slower than the optimum (by O(ds)); on node curvature alone it is the optimum.
+    # The final profile raises a node's curvature where an interval next to it needs that for its
+    # limits to hold inside it, so it can only be slower than the optimum (by O(ds^2)); on node
+    # curvature alone it is the optimum.
     assert prof.duration >= expected * (1 - 1e-4)
     plain = grid_profile(discretise(cp[None], 1001, conservative=False), **lim)
     assert float(plain.duration) == pytest.approx(expected, rel=1e-4)
@@ -504,6 +505,13 @@ def test_friction_ellipse_duration_agrees_with_toppra(case):
     outer = toppra_duration(*args, ellipse_sides=128)  # polygon around the ellipse: a lower bound
     inner = toppra_duration(*args, ellipse_sides=128, ellipse_inner=True)  # inside: upper bound
     assert outer <= inner <= outer * 1.001
-    prof = fleetplan.time_optimal_profile(CubicBezier(cp), limits(**lim, friction_ellipse=True))
+    lim_e = limits(**lim, friction_ellipse=True)
+    prof = fleetplan.time_optimal_profile(CubicBezier(cp), lim_e)
     assert prof.duration == pytest.approx(outer, rel=5e-3)
-    assert prof.duration >= outer * (1 - 1e-4)
+    # toppra imposes its polygon at its 1001 grid points only, so "outer" bounds the continuous
+    # optimum only to within its discretisation: fleetplan may be a few 1e-4 faster. That it is
+    # not faster by breaking the ellipse is checked on dense samples of the profile itself.
+    assert prof.duration >= outer * (1 - 5e-4)
+    smp = prof.sample(np.linspace(0.0, prof.duration, 20001))
+    use = (smp.a_t / lim_e.a_t_max) ** 2 + (smp.a_r / lim_e.a_r_max) ** 2
+    assert use.max() <= 1.0 + 1e-5

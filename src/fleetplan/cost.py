@@ -106,13 +106,19 @@ class Traffic:
 
     After its last sample a vehicle stays where it is (at its goal). ``a_bound`` ``(G,)`` bounds
     each one's acceleration; ``separation`` ``(F, G)`` is the distance each free vehicle must keep
-    from each of them.
+    from each of them; ``deviation`` ``(G,)`` (m, default 0) how far each one's true path may be
+    from the sampled polyline (its ``PathGrid.sagitta``).
     """
 
     positions: FloatArray
     a_bound: FloatArray
     separation: FloatArray
     dt: float
+    deviation: FloatArray | None = None
+
+    def __post_init__(self) -> None:
+        if self.deviation is None:
+            object.__setattr__(self, "deviation", np.zeros(len(self.a_bound)))
 
     @property
     def horizon(self) -> float:
@@ -227,7 +233,9 @@ class FleetCost:
         for directions, members in groups.items():
             decoded = [decoded_all[i] for i in members]
             cp = np.concatenate([d[0] for d in decoded])  # (G*P, pieces, 4, 2), vehicle-major
-            grid = discretise(cp, self.settings.nodes_per_piece, directions, conservative=False)
+            # Conservative curvature: the final plan can then follow this very profile (see
+            # fleetplan.planner.build_plan), so what the search checked is what is driven.
+            grid = discretise(cp, self.settings.nodes_per_piece, directions, conservative=True)
             lim = self._limits[members]  # (G, 6)
             rows = np.repeat(lim, p, axis=0)
             prof = grid_profile(
@@ -241,7 +249,7 @@ class FleetCost:
             )
             for g, i in enumerate(members):
                 sl = slice(g * p, (g + 1) * p)
-                out[i] = (_take(grid, sl), _take(prof, sl), decoded[g][1], decoded[g][2])
+                out[i] = (take(grid, sl), take(prof, sl), decoded[g][1], decoded[g][2])
         return out
 
     def evaluate(self, x: FloatArray) -> Evaluation:
@@ -263,10 +271,10 @@ class FleetCost:
             violation += np.where(np.isfinite(prof.duration), 0.0, INFEASIBLE)
             violation += 10.0 * np.clip(MIN_REGULARITY - grid.regularity, 0.0, None)
             if not self.obstacles.empty:
-                # The same margin as for separation: the search polyline cuts curves by up to
-                # K ds^2 / 8 between its nodes, the final samples do not.
-                margin = self.settings.margin
-                clr = self.obstacles.clearance(grid.points, spec.radius + margin, cps[k])
+                # The search polyline cuts curves by up to K ds^2 / 8 between its nodes, the
+                # final samples do not: the disc grows by that bound and the margin.
+                grow = spec.radius + self.settings.margin + grid.sagitta
+                clr = self.obstacles.clearance(grid.points, grow, cps[k])
                 violation += clr.violation
         finite = np.where(np.isfinite(finish), finish, np.nan)
         makespan = finish.max(axis=1)
@@ -309,7 +317,12 @@ class FleetCost:
             sample_grid_points(prof, grid.points, times, delay, scale)
             for grid, prof, delay, scale in parts
         ]  # F x (P, K, 2)
-        dev = self._a_bound * dt * dt / 8.0
+        # Per vehicle and particle (P, 1): the chord deviation between time samples and the
+        # polyline's deviation from the curve between grid nodes.
+        dev = [
+            (a * dt * dt / 8.0 + grid.sagitta)[:, None]
+            for a, (grid, _, _, _) in zip(self._a_bound, parts)
+        ]
         for i in range(f):
             for j in range(i + 1, f):
                 dmin = interval_min_distance(pos[i] - pos[j]) - dev[i] - dev[j]  # (P, K-1)
@@ -337,7 +350,7 @@ class FleetCost:
     def _against_traffic(
         self,
         pos: list[FloatArray],
-        dev: FloatArray,
+        dev: list[FloatArray],
         k: int,
         dt: float,
         closest: FloatArray,
@@ -351,7 +364,7 @@ class FleetCost:
         boxes come within the required separation.
         """
         assert self.traffic is not None
-        tdev = self.traffic.a_bound * dt * dt / 8.0
+        tdev = self.traffic.a_bound * dt * dt / 8.0 + self.traffic.deviation
         w = self.settings.window
         n_win = int(np.ceil((k - 1) / w))
         pad = n_win * w + 1 - k
@@ -371,7 +384,7 @@ class FleetCost:
             margin = self.settings.margin
             # The exact test subtracts both chord deviations, so the boxes must be compared with
             # them added, or windows in that band would be skipped.
-            band = margin + dev[i] + tdev[None, :, None] + 1e-9
+            band = margin + dev[i][:, :, None] + tdev[None, :, None] + 1e-9  # (P, G, 1)
             reach = self.traffic.separation[i][None, :, None] + band
             gap_x = np.maximum(
                 c_win[:, None, :, 0] - t_win[None, :, :, 2], t_win[None, :, :, 0] - c_win[:, None, :, 2]
@@ -385,7 +398,7 @@ class FleetCost:
                 continue
             steps = wi[:, None] * w + np.arange(w + 1)[None, :]  # (T, w+1)
             rel = cand[pi[:, None], steps] - traffic[gi[:, None], steps]  # (T, w+1, 2)
-            dmin = interval_min_distance(rel) - dev[i] - tdev[gi][:, None]  # (T, w)
+            dmin = interval_min_distance(rel) - dev[i][pi] - tdev[gi][:, None]  # (T, w)
             gap = dmin - self.traffic.separation[i][gi][:, None]
             deficit = np.clip(margin - gap, 0.0, None)
             np.minimum.at(closest, pi, gap.min(axis=1))
@@ -396,8 +409,8 @@ class FleetCost:
             violation += worst
 
 
-def _take(obj: Any, rows: slice) -> Any:
-    """The same frozen array container restricted to batch ``rows`` (first axis)."""
+def take(obj: Any, rows: slice | int) -> Any:
+    """The same frozen array container restricted to batch ``rows`` (first axis; an int drops it)."""
     fields = {}
     for name, value in vars(obj).items():
         arr = np.asarray(value)

@@ -167,7 +167,12 @@ class PathGrid:
     grid interval's piece index and parameter range, to map arc length back onto the curve.
     ``kappa_max`` ``(*B,)`` is the largest |curvature| seen at any node or midpoint;
     ``regularity`` ``(*B,)`` the smallest |B'(u)| over the nodes of every piece divided by that
-    piece's control-polygon length (a near-cusp of a piece has a regularity near 0).
+    piece's control-polygon length (a near-cusp of a piece has a regularity near 0);
+    ``sagitta`` ``(*B,)`` a bound on how far the curve strays from the polyline through the nodes
+    (m): an interval of arc length h whose curvature stays below K deviates from its chord by at
+    most K h^2 / 8 (a circular arc's sagitta, to leading order); a point at a fraction of the arc
+    length and the point at the same fraction of the chord differ by that plus a term of order
+    K^2 h^3, covered by a factor 1.1.
     """
 
     #: Fields that describe the grid itself, the same for every batch row.
@@ -182,11 +187,60 @@ class PathGrid:
     u0: FloatArray
     u1: FloatArray
     regularity: FloatArray
+    sagitta: FloatArray
 
     @property
     def length(self) -> FloatArray:
         """Total arc length, ``(*B,)``."""
         return self.s[..., -1]
+
+
+def _interval_demands(
+    k_samples: FloatArray, sp_node: FloatArray, sp_gl: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Curvature each interval needs its two nodes to carry so its limits hold inside it.
+
+    ``k_samples`` ``(..., n-1, 5)`` |K| at an interval's start node, its three Gauss-Legendre
+    points and its end node; ``sp_node`` ``(..., n)`` and ``sp_gl`` ``(..., n-1, 3)`` |B'(u)| there.
+    Returns the demands on the start and the end node, ``(..., n-1)`` each.
+
+    Within an interval v^2 is linear in arc length (constant tangential acceleration), and
+    eq. (22) asks v^2 <= a_r_max R with R = 1/|K| the radius; the yaw-rate limit asks
+    v^2 <= yaw^2 R^2. If the node ceilings, linearly interpolated to each sample's arc-length
+    fraction lam, stay below R(lam) (and R(lam)^2), every limit holds at the samples. The tighter
+    end keeps its own radius and the other end's radius is lowered just enough; when a sample
+    inside is tighter than both ends (a curvature peak), both ends take that sample's radius.
+    This costs second-order time only, where taking the largest |K| around every node for both
+    ends would cost first-order time on curvature-limited stretches.
+    """
+    x = np.array([0.0, *_GL_X, 1.0])
+    speeds = np.concatenate([sp_node[..., :-1, None], sp_gl, sp_node[..., 1:, None]], axis=-1)
+    cum = np.concatenate(
+        [np.zeros((*speeds.shape[:-1], 1)), np.cumsum(0.5 * (speeds[..., 1:] + speeds[..., :-1]) * np.diff(x), axis=-1)],
+        axis=-1,
+    )
+    total = cum[..., -1:]
+    lam = np.where(total > 0, cum / np.where(total > 0, total, 1.0), x)  # (..., n-1, 5)
+    lam_in = lam[..., 1:4]
+    radius = 1.0 / np.clip(k_samples, 1e-12, None)
+    best0 = np.full(k_samples.shape[:-1], np.inf)
+    best1 = np.full(k_samples.shape[:-1], np.inf)
+    for power in (1.0, 2.0):  # radial acceleration (R) and yaw rate (R^2)
+        r = radius**power
+        r0, r1, r_in = r[..., 0], r[..., 4], r[..., 1:4]
+        peak = r_in.min(axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lift1 = np.min((r_in - (1.0 - lam_in) * r0[..., None]) / lam_in, axis=-1)
+            lift0 = np.min((r_in - lam_in * r1[..., None]) / (1.0 - lam_in), axis=-1)
+        e0 = np.where(r0 <= r1, r0, np.minimum(r0, lift0))
+        e1 = np.where(r0 <= r1, np.minimum(r1, lift1), r1)
+        inner = peak < np.minimum(r0, r1)
+        e0 = np.where(inner, peak, e0)
+        e1 = np.where(inner, peak, e1)
+        best0 = np.minimum(best0, np.clip(e0, 0.0, None) ** (1.0 / power))
+        best1 = np.minimum(best1, np.clip(e1, 0.0, None) ** (1.0 / power))
+    with np.errstate(divide="ignore"):
+        return 1.0 / best0, 1.0 / best1
 
 
 def discretise(
@@ -202,10 +256,12 @@ def discretise(
     grid nodes per piece including both ends (the join node is shared); ``directions`` ``(P,)`` of
     +1/-1 (default all +1). Returns a :class:`PathGrid` with M = P (n - 1) + 1 nodes.
 
-    ``conservative`` makes each node's curvature the largest of the node and its two neighbouring
-    interval midpoints, so that a speed limit set at the nodes also holds between them (for final
-    trajectories). Without it the node curvature is used as is: the duration then converges
-    faster as the grid is refined, which is what the search wants from a coarse grid.
+    ``conservative`` makes each node's curvature the largest of the node and the sampled points
+    (midpoint and Gauss-Legendre points) of its two neighbouring intervals, so that a speed limit
+    set at the nodes also holds between them: with v^2 linear in s inside an interval,
+    v^2 |K| <= a_r_max at both ends and |K| no larger inside keeps eq. (22) on the whole interval.
+    Without it the node curvature is used as is (the duration converges faster as the grid is
+    refined, but the profile may exceed the radial limit between nodes).
     """
     cp = np.asarray(control_points, dtype=float)
     n = int(nodes_per_piece)
@@ -224,14 +280,20 @@ def discretise(
     kap = np.abs(signed_curvature(d1_all[..., : 2 * n - 1, :], d2_all[..., : 2 * n - 1, :]))
     k_node, k_mid = kap[..., :n], kap[..., n:]
     g = d1_all[..., 2 * n - 1 :, :]
+    k_gl = np.abs(signed_curvature(g, d2_all[..., 2 * n - 1 :, :])).reshape(*g.shape[:-2], n - 1, 3)
     speed = np.hypot(g[..., 0], g[..., 1]).reshape(*g.shape[:-2], n - 1, 3)
     ds = (speed * _GL_W).sum(axis=-1) * h  # (*B, P, n-1)
-    # A node's speed limit must hold on both neighbouring intervals: take the worst of the node
-    # and the two adjacent midpoints (the curvature is smooth inside a piece).
+    d1_nodes = d1_all[..., :n, :]
+    sp_node = np.hypot(d1_nodes[..., 0], d1_nodes[..., 1])  # (*B, P, n)
+    # Curvature sampled at 5 points of each interval: both nodes and the 3 Gauss-Legendre points
+    # (11 %, 50 %, 89 %), (*B, P, n-1, 5).
+    k_samples = np.concatenate([k_node[..., :-1, None], k_gl, k_node[..., 1:, None]], axis=-1)
     k_cons = k_node.copy()
     if conservative:
-        k_cons[..., :-1] = np.maximum(k_cons[..., :-1], k_mid)
-        k_cons[..., 1:] = np.maximum(k_cons[..., 1:], k_mid)
+        left, right = _interval_demands(k_samples, sp_node, speed)
+        k_cons[..., :-1] = np.maximum(k_cons[..., :-1], left)
+        k_cons[..., 1:] = np.maximum(k_cons[..., 1:], right)
+    sag = 1.1 * (k_samples.max(axis=-1) * ds * ds).max(axis=(-1, -2)) / 8.0
 
     batch = cp.shape[:-3]
     m = n_pieces * (n - 1) + 1
@@ -255,16 +317,15 @@ def discretise(
     piece = np.repeat(np.arange(n_pieces), n - 1)
     u0 = np.tile(u_nodes[:-1], n_pieces)
     u1 = np.tile(u_nodes[1:], n_pieces)
-    kappa_max = np.maximum(k_node.max(axis=(-1, -2)), k_mid.max(axis=(-1, -2)))
+    kappa_max = np.maximum(k_samples.max(axis=(-1, -2, -3)), k_mid.max(axis=(-1, -2)))
     legs = np.linalg.norm(np.diff(cp, axis=-2), axis=-1).sum(axis=-1)  # (*B, P)
-    d1_nodes = d1_all[..., :n, :]
-    speed_nodes = np.hypot(d1_nodes[..., 0], d1_nodes[..., 1]).min(axis=-1)  # (*B, P)
+    speed_nodes = sp_node.min(axis=-1)  # (*B, P)
     regularity = speed_nodes / np.maximum(legs, 1e-12)  # (*B, P)
     # A cusp between two nodes: neighbouring tangents point apart (the direction of travel
     # reverses inside the interval), which the node speeds alone can miss.
     dots = (d1_nodes[..., :-1, :] * d1_nodes[..., 1:, :]).sum(axis=-1)
     regularity = np.where((dots < 0).any(axis=-1), 0.0, regularity).min(axis=-1)
-    return PathGrid(s, points, kappa, kappa_max, stop, piece, u0, u1, regularity)
+    return PathGrid(s, points, kappa, kappa_max, stop, piece, u0, u1, regularity, sag)
 
 
 @dataclass(frozen=True)

@@ -128,15 +128,21 @@ class ObstacleField:
         return self.index_of_polygon[code - len(self.radii)]
 
     def clearance(
-        self, points: FloatArray, radius: float, control_points: FloatArray | None = None
+        self,
+        points: FloatArray,
+        radius: float | FloatArray,
+        control_points: FloatArray | None = None,
     ) -> Clearance:
         """Clearance of paths through ``points`` ``(R, M, 2)`` for a disc of ``radius`` (m).
+
+        ``radius`` is one float or one per path ``(R,)``.
 
         With ``control_points`` ``(R, P, 4, 2)`` (the pieces the M = P (n - 1) + 1 nodes were
         taken from), a circle whose distance from a piece's control hull exceeds its grown radius
         is skipped for that piece: exact distances are computed only where the hull comes close.
         """
         r, m, _ = points.shape
+        radius = np.broadcast_to(np.asarray(radius, dtype=float), (r,))
         per_node = np.full((r, m), np.inf)
         which = np.full((r, m), -2, dtype=np.intp)
         if len(self.radii):
@@ -155,14 +161,14 @@ class ObstacleField:
             for j, poly in enumerate(self.polygons):
                 dist = shapely.distance(poly.exterior, shapely.points(flat))
                 inside = shapely.contains_xy(poly, flat[:, 0], flat[:, 1])
-                signed = np.where(inside, -dist, dist).reshape(r, m) - radius
+                signed = np.where(inside, -dist, dist).reshape(r, m) - radius[:, None]
                 better = signed < per_node
                 per_node = np.where(better, signed, per_node)
                 which = np.where(better, len(self.radii) + j, which)
         if self.workspace is not None:
             x0, y0, x1, y1 = self.workspace
             x, y = points[..., 0], points[..., 1]
-            margin = np.minimum.reduce([x - x0, x1 - x, y - y0, y1 - y]) - radius
+            margin = np.minimum.reduce([x - x0, x1 - x, y - y0, y1 - y]) - radius[:, None]
             better = margin < per_node
             per_node = np.where(better, margin, per_node)
             which = np.where(better, -1, which)
@@ -178,19 +184,22 @@ class ObstacleField:
         return Clearance(violation, worst, worst_node, which[np.arange(r), worst_node])
 
     def _circle_segments(
-        self, points: FloatArray, radius: float, control_points: FloatArray | None
+        self, points: FloatArray, radius: FloatArray, control_points: FloatArray | None
     ) -> tuple[FloatArray, NDArray[np.intp]]:
-        """Smallest clearance of each node segment to any circle, and which: ``(R, M-1)`` each."""
+        """Smallest clearance of each node segment to any circle, and which: ``(R, M-1)`` each.
+
+        ``radius`` ``(R,)``.
+        """
         r, m, _ = points.shape
-        reach = self.radii + radius
+        reach = self.radii[None, :] + radius[:, None]  # (R, C)
         if control_points is None:
             a = points[:, :-1, None, :]
             b = points[:, 1:, None, :]
-            d = segment_point_distance(a, b, self.centers[None, None]) - reach
+            d = segment_point_distance(a, b, self.centers[None, None]) - reach[:, None, :]
             return d.min(axis=-1), d.argmin(axis=-1)
         pieces = control_points.shape[-3]
         n = (m - 1) // pieces + 1
-        near = hull_distance(control_points, self.centers) < reach  # (R, P, C)
+        near = hull_distance(control_points, self.centers) < reach[:, None, :]  # (R, P, C)
         seg = np.full((r, m - 1), np.inf)
         seg_which = np.zeros((r, m - 1), dtype=np.intp)
         rows, piece, circ = np.nonzero(near)
@@ -198,7 +207,7 @@ class ObstacleField:
             idx = piece[:, None] * (n - 1) + np.arange(n - 1)[None, :]  # (T, n-1) segments
             a = points[rows[:, None], idx]
             b = points[rows[:, None], idx + 1]
-            d = segment_point_distance(a, b, self.centers[circ][:, None, :]) - reach[circ][:, None]
+            d = segment_point_distance(a, b, self.centers[circ][:, None, :]) - reach[rows, circ][:, None]
             flat = (rows[:, None] * (m - 1) + idx).ravel()
             best = np.full(r * (m - 1), np.inf)
             np.minimum.at(best, flat, d.ravel())

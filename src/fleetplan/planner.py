@@ -24,11 +24,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fleetplan.cost import CostSettings, FleetCost, Traffic, VehicleSpec, interval_min_distance
+from fleetplan.cost import CostSettings, FleetCost, Traffic, VehicleSpec, interval_min_distance, take
 from fleetplan.encoding import VehicleEncoding
-from fleetplan.geometry import BezierPath
+from fleetplan.geometry import BezierPath, PathGrid
 from fleetplan.obstacles import ObstacleField
-from fleetplan.profile import VelocityProfile, time_optimal_profile
+from fleetplan.profile import VelocityProfile, fine_nodes_per_piece, time_optimal_profile
 from fleetplan.result import Plan, Samples, VehicleTrajectory, Violation
 from fleetplan.swarm import SwarmSettings, minimise
 
@@ -423,22 +423,89 @@ class VehiclePlan:
 
 
 def vehicle_plans(
-    ctx: SearchContext, xs: list[FloatArray], only: list[int] | None = None
+    ctx: SearchContext,
+    xs: list[FloatArray],
+    only: list[int] | None = None,
+    timing: str = "fine",
 ) -> list[VehiclePlan]:
-    """Fine-grid paths and profiles of vehicles ``only`` (default all) from their variables."""
+    """Paths and profiles of vehicles ``only`` (default all) from their variables.
+
+    ``timing="fine"``: the minimum-time profile on the fine final grid (about 2 mm). ``"search"``:
+    the very profile the search evaluated (its coarse grid, conservative curvature, so every limit
+    holds between nodes too), mapped onto the curve through a fine grid; the fleet then keeps
+    exactly the timing the search checked for separation.
+    """
     out = []
     for i, x in zip(only if only is not None else range(len(xs)), xs):
         enc = ctx.encodings[i]
+        limits = ctx.scenario.vehicle_limits(i)
         cp, delay, scale = enc.decode(np.asarray(x)[None])
         path = BezierPath(cp[0], enc.directions)
-        prof = time_optimal_profile(path, ctx.scenario.vehicle_limits(i))
+        if timing == "search":
+            coarse = take(ctx.track(i, x)[0], 0)
+            gp = ctx.track(i, x)[1]
+            fine = _matched_geometry(path.grid(fine_nodes_per_piece(path, limits)), coarse)
+            kmax = np.inf if limits.curvature_max is None else limits.curvature_max
+            prof = VelocityProfile(
+                path,
+                coarse,
+                gp.v[0],
+                gp.t[0],
+                gp.a[0],
+                bool(fine.kappa_max <= kmax),
+                geometry=fine,
+            )
+        else:
+            prof = time_optimal_profile(path, limits)
         out.append(VehiclePlan(path, prof, float(delay[0]), float(scale[0])))
     return out
 
 
+def _matched_geometry(fine: PathGrid, coarse: PathGrid) -> PathGrid:
+    """``fine`` with its arc lengths stretched piece by piece to the ``coarse`` grid's.
+
+    Both grids integrate |B'(u)| by quadrature and differ in the last digits; the timing is the
+    coarse grid's, so each piece's fine arc lengths are mapped linearly onto the coarse ones, and
+    a vehicle at rest at a coarse join or end is exactly at that join or end on the curve.
+    """
+    pieces = int(fine.piece[-1]) + 1
+    nf = (fine.s.size - 1) // pieces
+    nc = (coarse.s.size - 1) // pieces
+    s = fine.s.copy()
+    for k in range(pieces):
+        a, b = k * nf, (k + 1) * nf
+        f0, f1 = fine.s[a], fine.s[b]
+        c0, c1 = coarse.s[k * nc], coarse.s[(k + 1) * nc]
+        frac = (fine.s[a : b + 1] - f0) / (f1 - f0) if f1 > f0 else np.linspace(0.0, 1.0, nf + 1)
+        s[a : b + 1] = c0 + frac * (c1 - c0)
+    return replace(fine, s=s)
+
+
 def build_plan(ctx: SearchContext, xs: list[FloatArray], dt: float) -> Plan:
-    """Fine profiles, one common time grid, the planner's own final check."""
-    plans = vehicle_plans(ctx, xs)
+    """The final plan of variables ``xs``: profiles, one common time grid, the final check.
+
+    The fine profiles are a little faster than the search grid's, and so run a little off the
+    timing the search checked: after 30 s of driving that can be decimetres. When that breaks
+    the plan, the search-grid profiles (see :func:`vehicle_plans`) are used instead, whose timing
+    is the checked one; the grid actually used is recorded in ``ctx.stages["final_timing"]``.
+    """
+    result = assemble_plan(ctx, vehicle_plans(ctx, xs), dt)
+    ctx.stages["final_timing"] = "fine"
+    if result.feasible:
+        return result
+    alt = assemble_plan(ctx, vehicle_plans(ctx, xs, timing="search"), dt)
+    if alt.feasible or _total_violation(alt) < _total_violation(result):
+        ctx.stages["final_timing"] = "search"
+        return alt
+    return result
+
+
+def _total_violation(plan: Plan) -> float:
+    return float(sum(v.amount if np.isfinite(v.amount) else 1e9 for v in plan.violations))
+
+
+def assemble_plan(ctx: SearchContext, plans: list[VehiclePlan], dt: float) -> Plan:
+    """Sample ``plans`` on one common time grid and run the planner's own final check."""
     finish = np.array([vp.finish for vp in plans])
     makespan = float(finish.max()) if np.all(np.isfinite(finish)) else float("inf")
     horizon = makespan if np.isfinite(makespan) else 0.0
@@ -515,7 +582,8 @@ def final_check(
     for i, (tr, vp) in enumerate(zip(trajs, plans)):
         spec = ctx.specs[i]
         if not vp.profile.curvature_ok:
-            kmax = float(vp.profile.grid.kappa_max)
+            geo = vp.profile.grid if vp.profile.geometry is None else vp.profile.geometry
+            kmax = float(geo.kappa_max)
             violations.append(
                 Violation(
                     "curvature",

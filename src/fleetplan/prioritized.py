@@ -36,6 +36,9 @@ REFINE_GROUP = 6
 REFINE_ROUNDS = 3
 SOLO_PARTICLES = 20
 SOLO_ITERATIONS = 30
+REPLAN_ROUNDS = 8
+REPLAN_PATIENCE = 3
+ROUNDABOUT_MAX = 24
 
 
 def priority_order(
@@ -116,8 +119,10 @@ def _traffic(
         track[times > t_park[j]] = start + 1.0e9
         pos.append(track)
     a_bound = np.array([ctx.specs[j].a_bound for j in list(fixed)] + [0.0] * len(parked))
+    sag = [float(ctx.track(j, x)[0].sagitta[0]) for j, x in fixed.items()]
+    deviation = np.array(sag + [0.0] * len(parked))
     sep = ctx.separation[np.ix_(free, others)]
-    return Traffic(np.stack(pos), a_bound, sep, dt)
+    return Traffic(np.stack(pos), a_bound, sep, dt, deviation)
 
 
 def _seeds(x: FloatArray, delay_max: float, n: int) -> FloatArray:
@@ -144,7 +149,11 @@ def prioritized_search(
     best: tuple[int, float, dict[int, FloatArray], list[Any]] | None = None
     seeds = list(solo_x)
     tried = 0
-    for attempt in range(RETRIES):
+    ring = roundabout(ctx, solo_x)
+    if ring is not None:
+        fixed = dict(enumerate(ring))
+        best = (0, max(_finish(ctx, j, x) for j, x in fixed.items()), fixed, list(ctx.encodings))
+    for attempt in range(0 if ring is not None else RETRIES):
         tried += 1
         fixed: dict[int, FloatArray] = {}
         failures: list[int] = []
@@ -190,7 +199,64 @@ def prioritized_search(
     ctx.encodings[:] = best[3]  # the route shapes that round used
     if best[0] == 0:
         xs = refine(ctx, xs)
+        xs = replan_latest(ctx, xs, seeds)
     return [xs[i] for i in range(n)]
+
+
+def roundabout(ctx: SearchContext, solo_x: list[FloatArray]) -> list[FloatArray] | None:
+    """All head-on vehicles keep right by one common offset, all leaving at once, if that works.
+
+    Vehicles driving straight at each other (a swap, a crossing of lanes) each carry a keep-right
+    via-point (:func:`fleetplan.routing.keep_right_encoding`). Moving every such via-point right
+    by the same offset turns the crossing into a roundabout: for vehicles converging on one
+    point from symmetric directions no delay is needed at all, which vehicle-by-vehicle planning
+    with delays cannot find. A few offsets (1 to 3 separations) are evaluated jointly for the
+    whole fleet in one batch; returns the feasible one of smallest makespan, or None. Only for
+    fleets of up to ``ROUNDABOUT_MAX`` vehicles (the joint check is quadratic in N).
+    """
+    n = len(ctx.specs)
+    if n > ROUNDABOUT_MAX or not all(e.timing for e in ctx.encodings):
+        return None
+    ring = []
+    for i, enc in enumerate(ctx.encodings):
+        if enc.n_via != 1 or enc.directions != (1, 1):
+            continue
+        chord = enc.goal[:2] - enc.start[:2]
+        heading = float(np.arctan2(chord[1], chord[0]))
+        turns = [np.angle(np.exp(1j * (h - heading))) for h in (enc.start[2], enc.goal[2])]
+        if max(abs(t) for t in turns) < 0.05:
+            ring.append((i, heading))
+    if len(ring) < 2:
+        return None
+    sep = float(ctx.separation.max(initial=0.0))
+    offsets = sep * np.array([1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0])
+    fc = ctx.fleet_cost(list(range(n)))
+    # Each offset twice: with the shapes found alone, and with every piece's (d1, d2) at a third
+    # of its chord, the same for all (a symmetric fleet then gets a symmetric plan).
+    rows = np.concatenate(
+        [np.repeat(np.concatenate(solo_x)[None], offsets.size, axis=0),
+         np.repeat(fc.initial()[None], offsets.size, axis=0)]
+    )
+    offsets = np.tile(offsets, 2)
+    for i, heading in ring:
+        enc = ctx.encodings[i]
+        mid = 0.5 * (enc.start[:2] + enc.goal[:2])
+        right = np.array([np.sin(heading), -np.cos(heading)])
+        k = fc.slices[i].start + 2 * enc.pieces  # the via-point's (x, y, heading)
+        rows[:, k : k + 2] = mid + offsets[:, None] * right
+        rows[:, k + 2] = heading
+    rows = np.clip(rows, fc.lower, fc.upper)
+    for i in range(n):  # everyone leaves at once, at full speed
+        rows[:, fc.slices[i].stop - 2] = 0.0
+        rows[:, fc.slices[i].stop - 1] = 1.0
+    ev = fc.evaluate(rows)
+    ctx.evaluations += rows.shape[0]
+    ok = np.flatnonzero(ev.feasible)
+    if not ok.size:
+        return None
+    b = int(ok[np.argmin(ev.makespan[ok])])
+    ctx.stages["roundabout_offset_m"] = float(offsets[b])
+    return [rows[b, sl].copy() for sl in fc.slices]
 
 
 def _repair(
@@ -312,3 +378,73 @@ def refine(ctx: SearchContext, xs: dict[int, FloatArray]) -> dict[int, FloatArra
             break
     ctx.stages["refine_rounds_improved"] = improved_rounds
     return xs
+
+
+def replan_latest(
+    ctx: SearchContext, xs: dict[int, FloatArray], seeds: list[FloatArray]
+) -> dict[int, FloatArray]:
+    """Large-neighbourhood search on the makespan: re-plan the latest vehicle and two neighbours.
+
+    The vehicle that finishes last and two vehicles drawn (seeded) from those whose paths come
+    within reach of its path are taken out; the latest is planned first against the rest (the
+    two still parked at their starts), then the two against everyone. The new plans are kept
+    only if all three are feasible and the makespan drops. Up to ``REPLAN_ROUNDS`` rounds within
+    the time limit, ending after ``REPLAN_PATIENCE`` rounds in a row without a gain; a group
+    already tried is not tried again.
+    """
+    n = len(xs)
+    settings = ctx.swarm
+    improved = 0
+    misses = 0
+    tried: set[tuple[int, ...]] = set()
+    for _ in range(REPLAN_ROUNDS):
+        if ctx.should_stop() or misses >= REPLAN_PATIENCE:
+            break
+        finish = np.array([_finish(ctx, i, xs[i]) for i in range(n)])
+        late = int(np.argmax(finish))
+        makespan = float(finish[late])
+        near = _path_neighbours(ctx, xs, late)
+        pool = [j for j in near if j != late]
+        if not pool:
+            break
+        pick = ctx.rng.choice(len(pool), size=min(2, len(pool)), replace=False)
+        group = (late, *sorted(int(pool[k]) for k in pick))
+        if group in tried:
+            continue
+        tried.add(group)
+        new = dict(xs)
+        ok = True
+        for rank, i in enumerate(group):
+            parked = list(group[rank + 1 :])
+            others = {j: new[j] for j in range(n) if j not in group[rank:]}
+            horizon = max([_finish(ctx, j, x) for j, x in others.items()] + [0.0])
+            traffic = _traffic(ctx, [i], others, parked, horizon)
+            fc = ctx.fleet_cost([i], traffic)
+            rows = np.vstack([new[i][None], _seeds(seeds[i], ctx.encodings[i].delay_max, settings.particles // 2)])
+            x, cost = ctx.run_swarm(fc, f"re-plan {ctx.specs[i].id}", rows, settings)
+            if cost >= 1e3 or _finish(ctx, i, x) >= makespan - 1e-6:
+                ok = False
+                break
+            new[i] = x
+        if ok:
+            xs = new
+            improved += 1
+            misses = 0
+        else:
+            misses += 1
+    ctx.stages["replan_rounds_improved"] = improved
+    return xs
+
+
+def _path_neighbours(ctx: SearchContext, xs: dict[int, FloatArray], i: int) -> list[int]:
+    """Vehicles whose search-grid paths come within separation of vehicle i's path."""
+    pi = ctx.track(i, xs[i])[0].points[0]
+    out = []
+    for j, x in xs.items():
+        if j == i:
+            continue
+        pj = ctx.track(j, x)[0].points[0]
+        d = np.linalg.norm(pi[:, None, :] - pj[None, :, :], axis=-1).min()
+        if d < ctx.separation[i, j] + 1e-9:
+            out.append(j)
+    return out

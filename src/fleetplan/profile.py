@@ -207,6 +207,10 @@ class VelocityProfile:
     t: FloatArray  # (M,) node times, s
     a: FloatArray  # (M-1,) tangential acceleration per interval, m/s^2
     curvature_ok: bool
+    #: A finer grid of the same path for mapping arc length to the curve parameter, when the
+    #: timing grid is coarse (the planner's search grid): the cubic Hermite u(s) of
+    #: :meth:`locate` is only accurate on short intervals.
+    geometry: PathGrid | None = None
 
     @property
     def duration(self) -> float:
@@ -244,10 +248,11 @@ class VelocityProfile:
         small speed jump, hence an acceleration spike, at every node).
         """
         s = np.asarray(s, dtype=float)
-        gs = self.grid.s
+        geo = self.grid if self.geometry is None else self.geometry
+        gs = geo.s
         idx = np.clip(np.searchsorted(gs, s, side="right") - 1, 0, gs.size - 2)
-        piece = self.grid.piece[idx]
-        u0, u1 = self.grid.u0[idx], self.grid.u1[idx]
+        piece = geo.piece[idx]
+        u0, u1 = geo.u0[idx], geo.u1[idx]
         h = gs[idx + 1] - gs[idx]
         _, d0, _ = self.path.evaluate(piece, u0)
         _, d1, _ = self.path.evaluate(piece, u1)
@@ -307,11 +312,7 @@ def time_optimal_profile(
             raise ValueError("path: time_optimal_profile takes one curve, control points (4, 2)")
         path = BezierPath.single(path)
     if nodes_per_piece is None:
-        # The grid must resolve the shortest acceleration phase, v_max^2 / (2 a_t_max), too:
-        # with tiny limits that is shorter than the default spacing.
-        ds = min(ds, limits.v_max**2 / (2.0 * limits.a_t_max) / 20.0)
-        per_piece = CubicBezier(path.segments).arc_length(64)
-        nodes_per_piece = int(np.clip(np.ceil(per_piece.max() / ds), 64, 20000)) + 1
+        nodes_per_piece = fine_nodes_per_piece(path, limits, ds)
     grid = path.grid(nodes_per_piece)
     yaw = np.inf if limits.yaw_rate_max is None else limits.yaw_rate_max
     kmax = np.inf if limits.curvature_max is None else limits.curvature_max
@@ -325,6 +326,15 @@ def time_optimal_profile(
         curvature_max=kmax,
     )
     return VelocityProfile(path, grid, prof.v, prof.t, prof.a, bool(prof.curvature_ok))
+
+
+def fine_nodes_per_piece(path: BezierPath, limits: LimitsLike, ds: float = DEFAULT_DS) -> int:
+    """Nodes per piece for a spacing of about ``ds`` (m) on the longest piece (at least 65)."""
+    # The grid must resolve the shortest acceleration phase, v_max^2 / (2 a_t_max), too:
+    # with tiny limits that is shorter than the default spacing.
+    ds = min(ds, limits.v_max**2 / (2.0 * limits.a_t_max) / 20.0)
+    per_piece = CubicBezier(path.segments).arc_length(64)
+    return int(np.clip(np.ceil(per_piece.max() / ds), 64, 20000)) + 1
 
 
 def sample_grid_points(
