@@ -24,7 +24,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fleetplan.cost import CostSettings, FleetCost, Traffic, VehicleSpec, interval_min_distance, take
+from fleetplan.cost import (
+    CostSettings,
+    FleetCost,
+    Traffic,
+    VehicleSpec,
+    interval_min_distance,
+    take,
+)
 from fleetplan.encoding import VehicleEncoding
 from fleetplan.geometry import BezierPath, PathGrid
 from fleetplan.obstacles import ObstacleField
