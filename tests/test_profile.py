@@ -515,3 +515,35 @@ def test_friction_ellipse_duration_agrees_with_toppra(case):
     smp = prof.sample(np.linspace(0.0, prof.duration, 20001))
     use = (smp.a_t / lim_e.a_t_max) ** 2 + (smp.a_r / lim_e.a_r_max) ** 2
     assert use.max() <= 1.0 + 1e-5
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    x=st.floats(1.0, 6.0),
+    y=st.floats(-3.0, 3.0),
+    h0=st.floats(-2.5, 2.5),
+    h1=st.floats(-2.5, 2.5),
+    d1=st.floats(0.2, 3.0),
+    d2=st.floats(0.2, 3.0),
+    yaw=st.booleans(),
+)
+def test_search_grid_profile_keeps_the_limits_between_nodes(x, y, h0, h1, d1, d2, yaw):
+    """The planner's search-grid profile (48 nodes per piece, curvature raised where an interval
+    needs it, 32 samples per interval) keeps a_r and the yaw rate within their limits between
+    its nodes: sampled densely in time on the curve itself."""
+    from fleetplan.planner import search_grid_profile
+
+    cp = control_points_from_poses(np.array([0.0, 0.0, h0]), np.array([x, y, h1]), d1, d2)
+    assume(float(discretise(cp[None, None], 200, conservative=False).regularity[0]) > 0.05)
+    lim = limits(v_max=2.0, a_t_max=1.5, a_r_max=1.0, yaw_rate_max=1.2 if yaw else None)
+    prof = search_grid_profile(BezierPath.single(cp), lim, 48)
+    assume(prof.feasible)
+    smp = prof.sample(np.linspace(0.0, prof.duration, 40001))
+    assert np.max(np.abs(smp.a_r)) <= lim.a_r_max * (1 + 1e-3)
+    assert np.max(np.abs(smp.v)) <= lim.v_max * (1 + 1e-9)
+    assert np.max(np.abs(smp.a_t)) <= lim.a_t_max * (1 + 1e-9)
+    if yaw:
+        kappa = np.where(np.abs(smp.v) > 1e-9, np.abs(smp.a_r) / np.maximum(smp.v**2, 1e-300), 0.0)
+        assert np.max(np.abs(smp.v) * kappa) <= lim.yaw_rate_max * (1 + 1e-3)
+    # The fine profile is the faster one: the search grid only raises ceilings.
+    assert prof.duration >= fleetplan.time_optimal_profile(BezierPath.single(cp), lim).duration * (1 - 1e-3)

@@ -21,8 +21,13 @@ Two costs:
 
 Separation between samples is checked in continuous time: between two samples each vehicle is
 taken to move along the chord, and the minimum of the relative motion over the interval is a
-closed form; a vehicle's true position is within a_max dt^2 / 8 of its chord, which is
-subtracted from the distance.
+closed form; a vehicle's true position is within a_max dt^2 / 8 of its chord, and the sampled
+polyline within the grid's sagitta K ds^2 / 8 of the curve, both subtracted from the distance.
+
+The profiles are those of a coarse grid (``nodes_per_piece``) whose node curvatures are raised
+where an interval needs it (:func:`fleetplan.geometry.discretise`), so the limits hold between
+nodes too: the final plan can drive this very timing, and what the search checked for
+separation is then what the vehicles do.
 """
 
 from __future__ import annotations
@@ -46,10 +51,11 @@ INFEASIBLE = 1.0e3
 #: millimetre radius, legal under the limits but useless to a vehicle and unresolvable by any
 #: sampled check. Straight pieces have 3 (|B'| = 3 x legs / 3 x ...), start pivots >= 0.06.
 MIN_REGULARITY = 0.05
-#: Extra separation the search asks for (m) by default. The final plan is re-profiled on a fine
-#: grid whose timing differs from the search grid's by up to ~0.2 % (a few centimetres of
-#: position late in a long plan); the planner raises the margin and searches again when the final
-#: check still finds a pair too close (see ``fleetplan.planner.plan``).
+#: Extra separation the search asks for (m) by default. The final plan either keeps the search
+#: grid's timing (then it is exactly what was checked, up to the polyline sagitta, which the
+#: check subtracts) or takes the fine grid's slightly faster timing when that passes too (see
+#: ``fleetplan.planner.build_plan``); the margin absorbs rounding, and the planner raises it
+#: and searches again if the final check still finds a pair too close.
 SEARCH_MARGIN = 1.0e-2
 
 
@@ -235,8 +241,9 @@ class FleetCost:
             cp = np.concatenate([d[0] for d in decoded])  # (G*P, pieces, 4, 2), vehicle-major
             # Conservative curvature: the final plan can then follow this very profile (see
             # fleetplan.planner.build_plan), so what the search checked is what is driven.
-            grid = discretise(cp, self.settings.nodes_per_piece, directions, conservative=True)
             lim = self._limits[members]  # (G, 6)
+            yaw = bool(np.isfinite(lim[:, 4]).any())
+            grid = discretise(cp, self.settings.nodes_per_piece, directions, yaw=yaw)
             rows = np.repeat(lim, p, axis=0)
             prof = grid_profile(
                 grid,
@@ -249,7 +256,7 @@ class FleetCost:
             )
             for g, i in enumerate(members):
                 sl = slice(g * p, (g + 1) * p)
-                out[i] = (take(grid, sl), take(prof, sl), decoded[g][1], decoded[g][2])
+                out[i] = (_take(grid, sl), _take(prof, sl), decoded[g][1], decoded[g][2])
         return out
 
     def evaluate(self, x: FloatArray) -> Evaluation:
@@ -409,8 +416,8 @@ class FleetCost:
             violation += worst
 
 
-def take(obj: Any, rows: slice | int) -> Any:
-    """The same frozen array container restricted to batch ``rows`` (first axis; an int drops it)."""
+def _take(obj: Any, rows: slice) -> Any:
+    """The same frozen array container restricted to batch ``rows`` (first axis)."""
     fields = {}
     for name, value in vars(obj).items():
         arr = np.asarray(value)

@@ -160,8 +160,8 @@ class PathGrid:
     """A batch of paths discretised for the velocity profile; batch shape ``B``, M nodes.
 
     ``s`` ``(*B, M)`` arc length from the start (m), non-decreasing; ``points`` ``(*B, M, 2)``;
-    ``kappa`` ``(*B, M)`` the largest |curvature| at or next to each node (both neighbouring
-    interval midpoints and, at a join, both pieces), the conservative value a speed limit needs;
+    ``kappa`` ``(*B, M)`` the curvature a speed limit at each node must use: its own |K|, raised
+    where a neighbouring interval needs it (see :func:`discretise`; at a join, both pieces);
     ``stop`` ``(M,)`` True at nodes where the vehicle must be at rest (both ends and every cusp
     where the driving direction flips); ``piece`` ``(M-1,)`` and ``u0``, ``u1`` ``(M-1,)``: each
     grid interval's piece index and parameter range, to map arc length back onto the curve.
@@ -195,52 +195,104 @@ class PathGrid:
         return self.s[..., -1]
 
 
+def _lastmin(a: FloatArray) -> FloatArray:
+    """Minimum over a short last axis (a reduction over 3 is slow in numpy; spelled out)."""
+    if a.shape[-1] == 3:
+        return np.minimum(np.minimum(a[..., 0], a[..., 1]), a[..., 2])
+    return a.min(axis=-1)
+
+
+def peak_curvature(k_node: FloatArray, x_in: FloatArray, k_in: FloatArray) -> FloatArray:
+    """Estimate of each interval's largest |K| from its samples, ``(..., n-1)``.
+
+    ``k_node`` ``(..., n)`` |K| at the nodes, ``k_in`` ``(..., n-1, S)`` at the sorted interior
+    parameter fractions ``x_in`` ``(S,)`` of every interval. A curvature peak between two
+    samples is higher than both: where a sample is a local maximum of its two neighbours, the
+    parabola through the three gives the peak (its vertex); the estimate is the largest of that
+    and the samples themselves.
+    """
+    x = np.concatenate([[0.0], x_in, [1.0]])
+    # The samples as a list of (..., n-1) arrays: no copy into one array (this runs per swarm
+    # evaluation).
+    y = [k_node[..., :-1], *(k_in[..., j] for j in range(x_in.size)), k_node[..., 1:]]
+    best = y[0]
+    for yj in y[1:]:
+        best = np.maximum(best, yj)
+    for j in range(1, x.size - 1):
+        xa, xb, xc = x[j - 1], x[j], x[j + 1]
+        ya, yb, yc = y[j - 1], y[j], y[j + 1]
+        # Newton form through the three points; about xb: y = yb + slope t + curv t^2.
+        s1 = (yb - ya) / (xb - xa)
+        s2 = (yc - yb) / (xc - xb)
+        curv = (s2 - s1) / (xc - xa)
+        slope = s1 + curv * (xb - xa)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            top = np.where(curv < 0, yb - slope * slope / (4.0 * curv), yb)
+        local = (yb >= ya) & (yb >= yc)
+        best = np.where(local, np.maximum(best, top), best)
+    return best
+
+
 def _interval_demands(
-    k_samples: FloatArray, sp_node: FloatArray, sp_gl: FloatArray
+    k_node: FloatArray,
+    x_in: FloatArray,
+    k_in: FloatArray,
+    sp_node: FloatArray,
+    sp_in: FloatArray,
+    k_peak: FloatArray,
+    yaw: bool,
 ) -> tuple[FloatArray, FloatArray]:
     """Curvature each interval needs its two nodes to carry so its limits hold inside it.
 
-    ``k_samples`` ``(..., n-1, 5)`` |K| at an interval's start node, its three Gauss-Legendre
-    points and its end node; ``sp_node`` ``(..., n)`` and ``sp_gl`` ``(..., n-1, 3)`` |B'(u)| there.
-    Returns the demands on the start and the end node, ``(..., n-1)`` each.
+    ``k_node`` ``(..., n)`` and ``k_in`` ``(..., n-1, S)``: |K| at the nodes and at each
+    interval's interior samples (sorted parameter fractions ``x_in`` ``(S,)``); ``sp_node``,
+    ``sp_in`` likewise |B'(u)|; ``k_peak`` ``(..., n-1)`` each interval's
+    :func:`peak_curvature`; ``yaw``: also keep a yaw-rate limit. Returns the demands on each
+    interval's start and end node, ``(..., n-1)`` each.
 
     Within an interval v^2 is linear in arc length (constant tangential acceleration), and
     eq. (22) asks v^2 <= a_r_max R with R = 1/|K| the radius; the yaw-rate limit asks
     v^2 <= yaw^2 R^2. If the node ceilings, linearly interpolated to each sample's arc-length
     fraction lam, stay below R(lam) (and R(lam)^2), every limit holds at the samples. The tighter
-    end keeps its own radius and the other end's radius is lowered just enough; when a sample
-    inside is tighter than both ends (a curvature peak), both ends take that sample's radius.
+    end keeps its own radius and the other end's radius is lowered just enough; when the
+    interval's peak (:func:`peak_curvature`) is tighter than both ends, both ends take it.
     This costs second-order time only, where taking the largest |K| around every node for both
     ends would cost first-order time on curvature-limited stretches.
     """
-    x = np.array([0.0, *_GL_X, 1.0])
-    speeds = np.concatenate([sp_node[..., :-1, None], sp_gl, sp_node[..., 1:, None]], axis=-1)
-    cum = np.concatenate(
-        [np.zeros((*speeds.shape[:-1], 1)), np.cumsum(0.5 * (speeds[..., 1:] + speeds[..., :-1]) * np.diff(x), axis=-1)],
-        axis=-1,
-    )
-    total = cum[..., -1:]
-    lam = np.where(total > 0, cum / np.where(total > 0, total, 1.0), x)  # (..., n-1, 5)
-    lam_in = lam[..., 1:4]
-    radius = 1.0 / np.clip(k_samples, 1e-12, None)
-    best0 = np.full(k_samples.shape[:-1], np.inf)
-    best1 = np.full(k_samples.shape[:-1], np.inf)
-    for power in (1.0, 2.0):  # radial acceleration (R) and yaw rate (R^2)
-        r = radius**power
-        r0, r1, r_in = r[..., 0], r[..., 4], r[..., 1:4]
-        peak = r_in.min(axis=-1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            lift1 = np.min((r_in - (1.0 - lam_in) * r0[..., None]) / lam_in, axis=-1)
-            lift0 = np.min((r_in - lam_in * r1[..., None]) / (1.0 - lam_in), axis=-1)
-        e0 = np.where(r0 <= r1, r0, np.minimum(r0, lift0))
-        e1 = np.where(r0 <= r1, np.minimum(r1, lift1), r1)
+    # Arc-length fractions of the interior samples (trapezoid rule on |B'|), (..., n-1, S).
+    x = np.concatenate([[0.0], x_in, [1.0]])
+    sp = [sp_node[..., :-1], *(sp_in[..., j] for j in range(x_in.size)), sp_node[..., 1:]]
+    cum = [np.zeros_like(sp[0])]
+    for j in range(1, x.size):
+        cum.append(cum[-1] + (sp[j] + sp[j - 1]) * (x[j] - x[j - 1]))
+    total = cum[-1]
+    ok = (total > 0)[..., None]
+    lam = np.where(ok, np.stack(cum[1:-1], axis=-1) / np.where(ok, total[..., None], 1.0), x_in)
+    lam = np.clip(lam, 1e-9, 1.0 - 1e-9)
+    inv0 = 1.0 / (1.0 - lam)
+    inv1 = 1.0 / lam
+    rad0 = 1.0 / np.clip(k_node[..., :-1], 1e-12, None)
+    rad1 = 1.0 / np.clip(k_node[..., 1:], 1e-12, None)
+    rad_in = 1.0 / np.clip(k_in, 1e-12, None)
+    rad_peak = 1.0 / np.clip(k_peak, 1e-12, None)
+    best0 = best1 = None
+    for power in (1, 2) if yaw else (1,):  # radial acceleration (R), yaw rate (R^2)
+        r0, r1, r_in = (rad0, rad1, rad_in) if power == 1 else (rad0**2, rad1**2, rad_in**2)
+        peak = np.minimum(_lastmin(r_in), rad_peak**power)
+        lift1 = _lastmin((r_in - (1.0 - lam) * r0[..., None]) * inv1)
+        lift0 = _lastmin((r_in - lam * r1[..., None]) * inv0)
+        left_tight = r0 <= r1
+        e0 = np.where(left_tight, r0, np.minimum(r0, lift0))
+        e1 = np.where(left_tight, np.minimum(r1, lift1), r1)
         inner = peak < np.minimum(r0, r1)
-        e0 = np.where(inner, peak, e0)
-        e1 = np.where(inner, peak, e1)
-        best0 = np.minimum(best0, np.clip(e0, 0.0, None) ** (1.0 / power))
-        best1 = np.minimum(best1, np.clip(e1, 0.0, None) ** (1.0 / power))
-    with np.errstate(divide="ignore"):
-        return 1.0 / best0, 1.0 / best1
+        e0 = np.clip(np.where(inner, peak, e0), 1e-300, None)
+        e1 = np.clip(np.where(inner, peak, e1), 1e-300, None)
+        # Back to curvature, K = 1 / R.
+        d0, d1 = (1.0 / e0, 1.0 / e1) if power == 1 else (1.0 / np.sqrt(e0), 1.0 / np.sqrt(e1))
+        best0 = d0 if best0 is None else np.maximum(best0, d0)
+        best1 = d1 if best1 is None else np.maximum(best1, d1)
+    assert best0 is not None and best1 is not None
+    return best0, best1
 
 
 def discretise(
@@ -249,6 +301,8 @@ def discretise(
     directions: ArrayLike | None = None,
     *,
     conservative: bool = True,
+    yaw: bool = True,
+    extra_samples: int = 0,
 ) -> PathGrid:
     """Arc-length grid of a batch of piecewise-cubic paths.
 
@@ -256,12 +310,13 @@ def discretise(
     grid nodes per piece including both ends (the join node is shared); ``directions`` ``(P,)`` of
     +1/-1 (default all +1). Returns a :class:`PathGrid` with M = P (n - 1) + 1 nodes.
 
-    ``conservative`` makes each node's curvature the largest of the node and the sampled points
-    (midpoint and Gauss-Legendre points) of its two neighbouring intervals, so that a speed limit
-    set at the nodes also holds between them: with v^2 linear in s inside an interval,
-    v^2 |K| <= a_r_max at both ends and |K| no larger inside keeps eq. (22) on the whole interval.
-    Without it the node curvature is used as is (the duration converges faster as the grid is
-    refined, but the profile may exceed the radial limit between nodes).
+    ``conservative`` raises each node's curvature where a neighbouring interval needs it, so
+    that speed limits set at the nodes also hold at the sampled points between them (see
+    :func:`_interval_demands`); ``yaw=False`` says no yaw-rate limit applies (that part of the rule
+    is skipped); ``extra_samples`` adds evenly spaced curvature samples inside every interval
+    to the rule's three (the arc lengths do not change, so neither does any timing the samples
+    find nothing to add to). Without ``conservative`` the node curvature is used as is (the
+    duration converges as fast, but the profile may exceed the radial limit between nodes).
     """
     cp = np.asarray(control_points, dtype=float)
     n = int(nodes_per_piece)
@@ -271,29 +326,37 @@ def discretise(
     dirs = np.ones(n_pieces) if directions is None else np.asarray(directions, dtype=float)
     u_nodes = np.linspace(0.0, 1.0, n)
     h = np.diff(u_nodes)
-    u_mid = u_nodes[:-1] + 0.5 * h
-    u_gl = (u_nodes[:-1, None] + h[:, None] * _GL_X[None, :]).ravel()
-    # One evaluation at nodes, interval midpoints and Gauss-Legendre points together.
-    u_all = np.concatenate([u_nodes, u_mid, u_gl])
-    p_all, d1_all, d2_all = bezier_derivatives(cp, u_all)  # (*B, P, n + (n-1) + 3(n-1), 2)
+    # Interior samples of every interval: the 3 Gauss-Legendre points (the middle one is the
+    # midpoint; also the quadrature of the arc length) and ``extra_samples`` more, evenly spaced.
+    x_extra = np.linspace(0.0, 1.0, int(extra_samples) + 2)[1:-1]
+    x_extra = x_extra[np.min(np.abs(x_extra[:, None] - _GL_X[None, :]), axis=1) > 1e-6]
+    x_in = np.concatenate([_GL_X, x_extra])
+    order = np.argsort(x_in, kind="stable")
+    u_in = (u_nodes[:-1, None] + h[:, None] * x_in[None, :]).ravel()
+    # One evaluation at the nodes and all interior samples together.
+    u_all = np.concatenate([u_nodes, u_in])
+    p_all, d1_all, d2_all = bezier_derivatives(cp, u_all)  # (*B, P, n + S(n-1), 2)
     pts = p_all[..., :n, :]
-    kap = np.abs(signed_curvature(d1_all[..., : 2 * n - 1, :], d2_all[..., : 2 * n - 1, :]))
-    k_node, k_mid = kap[..., :n], kap[..., n:]
-    g = d1_all[..., 2 * n - 1 :, :]
-    k_gl = np.abs(signed_curvature(g, d2_all[..., 2 * n - 1 :, :])).reshape(*g.shape[:-2], n - 1, 3)
-    speed = np.hypot(g[..., 0], g[..., 1]).reshape(*g.shape[:-2], n - 1, 3)
-    ds = (speed * _GL_W).sum(axis=-1) * h  # (*B, P, n-1)
+    n_in = x_in.size
+    kap = np.abs(signed_curvature(d1_all, d2_all))
+    k_node = kap[..., :n]
+    k_in = kap[..., n:].reshape(*kap.shape[:-1], n - 1, n_in)
+    g = d1_all[..., n:, :]
+    sp_in = np.hypot(g[..., 0], g[..., 1]).reshape(*g.shape[:-2], n - 1, n_in)
+    # (A sum over a last axis of 3 is slow in numpy; spelled out.)
+    ds = (sp_in[..., 0] * _GL_W[0] + sp_in[..., 1] * _GL_W[1] + sp_in[..., 2] * _GL_W[2]) * h
+    if n_in > 3:
+        x_in, k_in, sp_in = x_in[order], k_in[..., order], sp_in[..., order]
     d1_nodes = d1_all[..., :n, :]
     sp_node = np.hypot(d1_nodes[..., 0], d1_nodes[..., 1])  # (*B, P, n)
-    # Curvature sampled at 5 points of each interval: both nodes and the 3 Gauss-Legendre points
-    # (11 %, 50 %, 89 %), (*B, P, n-1, 5).
-    k_samples = np.concatenate([k_node[..., :-1, None], k_gl, k_node[..., 1:, None]], axis=-1)
+    # The largest |K| of each interval as sampled (with the peak estimate), (*B, P, n-1).
+    k_int = peak_curvature(k_node, x_in, k_in)
     k_cons = k_node.copy()
     if conservative:
-        left, right = _interval_demands(k_samples, sp_node, speed)
+        left, right = _interval_demands(k_node, x_in, k_in, sp_node, sp_in, k_int, yaw)
         k_cons[..., :-1] = np.maximum(k_cons[..., :-1], left)
         k_cons[..., 1:] = np.maximum(k_cons[..., 1:], right)
-    sag = 1.1 * (k_samples.max(axis=-1) * ds * ds).max(axis=(-1, -2)) / 8.0
+    sag = 1.1 * (k_int * ds * ds).max(axis=(-1, -2)) / 8.0
 
     batch = cp.shape[:-3]
     m = n_pieces * (n - 1) + 1
@@ -317,7 +380,7 @@ def discretise(
     piece = np.repeat(np.arange(n_pieces), n - 1)
     u0 = np.tile(u_nodes[:-1], n_pieces)
     u1 = np.tile(u_nodes[1:], n_pieces)
-    kappa_max = np.maximum(k_samples.max(axis=(-1, -2, -3)), k_mid.max(axis=(-1, -2)))
+    kappa_max = k_int.max(axis=(-1, -2))
     legs = np.linalg.norm(np.diff(cp, axis=-2), axis=-1).sum(axis=-1)  # (*B, P)
     speed_nodes = sp_node.min(axis=-1)  # (*B, P)
     regularity = speed_nodes / np.maximum(legs, 1e-12)  # (*B, P)
@@ -358,8 +421,8 @@ class BezierPath:
     def pieces(self) -> int:
         return int(self.segments.shape[0])
 
-    def grid(self, nodes_per_piece: int) -> PathGrid:
-        return discretise(self.segments, nodes_per_piece, self.directions)
+    def grid(self, nodes_per_piece: int, *, yaw: bool = True) -> PathGrid:
+        return discretise(self.segments, nodes_per_piece, self.directions, yaw=yaw)
 
     def arc_length(self, intervals: int = 256) -> float:
         return float(CubicBezier(self.segments).arc_length(intervals).sum())

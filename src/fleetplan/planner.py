@@ -30,12 +30,16 @@ from fleetplan.cost import (
     Traffic,
     VehicleSpec,
     interval_min_distance,
-    take,
 )
 from fleetplan.encoding import VehicleEncoding
-from fleetplan.geometry import BezierPath, PathGrid
+from fleetplan.geometry import BezierPath, PathGrid, discretise
 from fleetplan.obstacles import ObstacleField
-from fleetplan.profile import VelocityProfile, fine_nodes_per_piece, time_optimal_profile
+from fleetplan.profile import (
+    VelocityProfile,
+    fine_nodes_per_piece,
+    grid_profile,
+    time_optimal_profile,
+)
 from fleetplan.result import Plan, Samples, VehicleTrajectory, Violation
 from fleetplan.swarm import SwarmSettings, minimise
 
@@ -449,23 +453,37 @@ def vehicle_plans(
         cp, delay, scale = enc.decode(np.asarray(x)[None])
         path = BezierPath(cp[0], enc.directions)
         if timing == "search":
-            coarse = take(ctx.track(i, x)[0], 0)
-            gp = ctx.track(i, x)[1]
-            fine = _matched_geometry(path.grid(fine_nodes_per_piece(path, limits)), coarse)
-            kmax = np.inf if limits.curvature_max is None else limits.curvature_max
-            prof = VelocityProfile(
-                path,
-                coarse,
-                gp.v[0],
-                gp.t[0],
-                gp.a[0],
-                bool(fine.kappa_max <= kmax),
-                geometry=fine,
-            )
+            prof = search_grid_profile(path, limits, ctx.cost.nodes_per_piece)
         else:
             prof = time_optimal_profile(path, limits)
         out.append(VehiclePlan(path, prof, float(delay[0]), float(scale[0])))
     return out
+
+
+def search_grid_profile(path: BezierPath, limits: Any, nodes_per_piece: int) -> VelocityProfile:
+    """The search grid's profile of ``path``, made safe between its samples, on the curve.
+
+    The grid is the search's (``nodes_per_piece`` nodes per piece, the same arc lengths), with
+    32 curvature samples per interval instead of 3 for the rule of
+    :func:`fleetplan.geometry.discretise`: where a curvature peak fell between the search's
+    samples, the profile is slower there than the search's, elsewhere it is identical. Arc length
+    is mapped onto the curve through the fine grid (:func:`_matched_geometry`).
+    """
+    yaw = limits.yaw_rate_max is not None
+    coarse = discretise(path.segments, nodes_per_piece, path.directions, yaw=yaw, extra_samples=29)
+    gp = grid_profile(
+        coarse,
+        limits.v_max,
+        limits.a_t_max,
+        limits.a_r_max,
+        friction_ellipse=bool(limits.friction_ellipse),
+        yaw_rate_max=np.inf if limits.yaw_rate_max is None else limits.yaw_rate_max,
+    )
+    fine = _matched_geometry(path.grid(fine_nodes_per_piece(path, limits), yaw=yaw), coarse)
+    kmax = np.inf if limits.curvature_max is None else limits.curvature_max
+    return VelocityProfile(
+        path, coarse, gp.v, gp.t, gp.a, bool(fine.kappa_max <= kmax), geometry=fine
+    )
 
 
 def _matched_geometry(fine: PathGrid, coarse: PathGrid) -> PathGrid:

@@ -313,7 +313,7 @@ def time_optimal_profile(
         path = BezierPath.single(path)
     if nodes_per_piece is None:
         nodes_per_piece = fine_nodes_per_piece(path, limits, ds)
-    grid = path.grid(nodes_per_piece)
+    grid = path.grid(nodes_per_piece, yaw=limits.yaw_rate_max is not None)
     yaw = np.inf if limits.yaw_rate_max is None else limits.yaw_rate_max
     kmax = np.inf if limits.curvature_max is None else limits.curvature_max
     prof = grid_profile(
