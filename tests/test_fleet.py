@@ -18,7 +18,7 @@ from fleetplan.generate import generate
 from fleetplan.obstacles import ObstacleField
 from fleetplan.planner import plan
 from fleetplan.prioritized import priority_order
-from fleetplan.profile import sample_grid_points
+from fleetplan.profile import sample_grid_track
 from fleetplan.scenario import Scenario
 from fleetplan.verify import verify
 
@@ -162,13 +162,15 @@ def _dense_traffic_violation(fc: FleetCost, x: np.ndarray):
     k = int(np.ceil(horizon / dt)) + 2
     times = np.arange(k) * dt
     grid, prof, delay, scale = fc.profiles(x)[0]
-    pos = sample_grid_points(prof, grid.points, times, delay, scale)  # (P, K, 2)
+    pos, e = sample_grid_track(prof, grid.points, grid.sagitta, times, delay, scale)  # (P, K, 2)
     others = fc.traffic.padded(k)  # (G, K, 2)
-    # Chord deviation in time, and the polyline's deviation from the curve (the sagitta).
-    dev = fc.specs[0].a_bound * dt * dt / 8.0 + grid.sagitta[:, None, None]
-    tdev = fc.traffic.a_bound * dt * dt / 8.0 + fc.traffic.deviation
+    te = fc.traffic.padded_deviation(k)  # (G, K)
+    # Chord deviation in time, and each sample's deviation from the curve (the sagitta), the
+    # larger of an interval's two ends.
+    dev = fc.specs[0].a_bound * dt * dt / 8.0 + np.maximum(e[:, :-1], e[:, 1:])  # (P, K-1)
+    tdev = fc.traffic.a_bound[:, None] * dt * dt / 8.0 + np.maximum(te[:, :-1], te[:, 1:])
     rel = pos[:, None] - others[None]  # (P, G, K, 2)
-    dmin = interval_min_distance(rel) - dev - tdev[None, :, None]  # (P, G, K-1)
+    dmin = interval_min_distance(rel) - dev[:, None, :] - tdev[None]  # (P, G, K-1)
     gap = dmin - fc.traffic.separation[0][None, :, None]
     deficit = np.clip(fc.settings.margin - gap, 0.0, None)
     violation = deficit.sum(axis=(1, 2)) * dt + deficit.max(axis=(1, 2))

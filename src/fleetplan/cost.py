@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 from fleetplan.encoding import VehicleEncoding
 from fleetplan.geometry import discretise
 from fleetplan.obstacles import ObstacleField
-from fleetplan.profile import GridProfile, grid_profile, sample_grid_points
+from fleetplan.profile import GridProfile, grid_profile, sample_grid_track
 
 FloatArray = NDArray[np.float64]
 
@@ -112,8 +112,8 @@ class Traffic:
 
     After its last sample a vehicle stays where it is (at its goal). ``a_bound`` ``(G,)`` bounds
     each one's acceleration; ``separation`` ``(F, G)`` is the distance each free vehicle must keep
-    from each of them; ``deviation`` ``(G,)`` (m, default 0) how far each one's true path may be
-    from the sampled polyline (its ``PathGrid.sagitta``).
+    from each of them; ``deviation`` ``(G, K)`` (m, default 0) how far each sample may be from
+    the true position on the curve (from :func:`fleetplan.profile.sample_grid_track`).
     """
 
     positions: FloatArray
@@ -124,7 +124,15 @@ class Traffic:
 
     def __post_init__(self) -> None:
         if self.deviation is None:
-            object.__setattr__(self, "deviation", np.zeros(len(self.a_bound)))
+            object.__setattr__(self, "deviation", np.zeros(self.positions.shape[:2]))
+
+    def padded_deviation(self, k: int) -> FloatArray:
+        """``deviation`` on ``k`` samples ``(G, k)``; held vehicles are at a node (0)."""
+        dev = np.asarray(self.deviation)
+        g, n = dev.shape
+        if k <= n:
+            return dev[:, :k]
+        return np.concatenate([dev, np.zeros((g, k - n))], axis=1)
 
     @property
     def horizon(self) -> float:
@@ -279,9 +287,9 @@ class FleetCost:
             violation += 10.0 * np.clip(MIN_REGULARITY - grid.regularity, 0.0, None)
             if not self.obstacles.empty:
                 # The search polyline cuts curves by up to K ds^2 / 8 between its nodes, the
-                # final samples do not: the disc grows by that bound and the margin.
-                grow = spec.radius + self.settings.margin + grid.sagitta
-                clr = self.obstacles.clearance(grid.points, grow, cps[k])
+                # final samples do not: each segment's bulge, and the margin everywhere.
+                grow = spec.radius + self.settings.margin
+                clr = self.obstacles.clearance(grid.points, grow, cps[k], bulge=grid.sagitta)
                 violation += clr.violation
         finite = np.where(np.isfinite(finish), finish, np.nan)
         makespan = finish.max(axis=1)
@@ -320,15 +328,16 @@ class FleetCost:
             return closest, min_dist, violation
         k = int(np.ceil(horizon / dt)) + 2
         times = np.arange(k) * dt
-        pos = [
-            sample_grid_points(prof, grid.points, times, delay, scale)
+        tracks = [
+            sample_grid_track(prof, grid.points, grid.sagitta, times, delay, scale)
             for grid, prof, delay, scale in parts
-        ]  # F x (P, K, 2)
-        # Per vehicle and particle (P, 1): the chord deviation between time samples and the
-        # polyline's deviation from the curve between grid nodes.
+        ]
+        pos = [p_ for p_, _ in tracks]  # F x (P, K, 2)
+        # Per vehicle, particle and sample interval (P, K-1): the chord deviation between time
+        # samples and the polyline's deviation from the curve at either end sample.
         dev = [
-            (a * dt * dt / 8.0 + grid.sagitta)[:, None]
-            for a, (grid, _, _, _) in zip(self._a_bound, parts)
+            a * dt * dt / 8.0 + np.maximum(e[:, :-1], e[:, 1:])
+            for a, (_, e) in zip(self._a_bound, tracks)
         ]
         for i in range(f):
             for j in range(i + 1, f):
@@ -371,27 +380,35 @@ class FleetCost:
         boxes come within the required separation.
         """
         assert self.traffic is not None
-        tdev = self.traffic.a_bound * dt * dt / 8.0 + self.traffic.deviation
         w = self.settings.window
         n_win = int(np.ceil((k - 1) / w))
         pad = n_win * w + 1 - k
-        # The planned vehicles do not move between swarm iterations: their padded samples and
-        # window boxes are computed once per horizon length.
+        # The planned vehicles do not move between swarm iterations: their padded samples, the
+        # deviation bound of every sample interval and the window boxes are computed once per
+        # horizon length.
         cached = self._traffic_cache.get(k)
         if cached is None:
             traffic = self.traffic.padded(n_win * w + 1)  # (G, K', 2)
-            cached = (traffic, _window_boxes(traffic, w, n_win))
+            e = self.traffic.padded_deviation(n_win * w + 1)  # (G, K')
+            t_dev = self.traffic.a_bound[:, None] * dt * dt / 8.0 + np.maximum(e[:, :-1], e[:, 1:])
+            cached = (traffic, t_dev, _window_boxes(traffic, w, n_win))
             self._traffic_cache.clear()
             self._traffic_cache[k] = cached
-        traffic, t_win = cached  # (G, K', 2), (G, n_win, 4)
+        traffic, t_dev, t_win = cached  # (G, K', 2), (G, K'-1), (G, n_win, 4)
+        t_dev_max = t_dev.max(axis=1, initial=0.0)
         for i, cand in enumerate(pos):
+            c_dev = dev[i]  # (P, K-1)
             if pad:
                 cand = np.concatenate([cand, np.repeat(cand[:, -1:], pad, axis=1)], axis=1)
+                # Held at the goal (a node of the path): only the time-chord term remains.
+                hold = np.full((c_dev.shape[0], pad), self._a_bound[i] * dt * dt / 8.0)
+                c_dev = np.concatenate([c_dev, hold], axis=1)
             c_win = _window_boxes(cand, w, n_win)  # (P, n_win, 4)
             margin = self.settings.margin
-            # The exact test subtracts both chord deviations, so the boxes must be compared with
+            # The exact test subtracts both deviation bounds, so the boxes must be compared with
             # them added, or windows in that band would be skipped.
-            band = margin + dev[i][:, :, None] + tdev[None, :, None] + 1e-9  # (P, G, 1)
+            c_dev_max = c_dev.max(axis=1)
+            band = margin + c_dev_max[:, None, None] + t_dev_max[None, :, None] + 1e-9  # (P, G, 1)
             reach = self.traffic.separation[i][None, :, None] + band
             gap_x = np.maximum(
                 c_win[:, None, :, 0] - t_win[None, :, :, 2], t_win[None, :, :, 0] - c_win[:, None, :, 2]
@@ -405,7 +422,8 @@ class FleetCost:
                 continue
             steps = wi[:, None] * w + np.arange(w + 1)[None, :]  # (T, w+1)
             rel = cand[pi[:, None], steps] - traffic[gi[:, None], steps]  # (T, w+1, 2)
-            dmin = interval_min_distance(rel) - dev[i][pi] - tdev[gi][:, None]  # (T, w)
+            ints = steps[:, :-1]
+            dmin = interval_min_distance(rel) - c_dev[pi[:, None], ints] - t_dev[gi[:, None], ints]  # (T, w)
             gap = dmin - self.traffic.separation[i][gi][:, None]
             deficit = np.clip(margin - gap, 0.0, None)
             np.minimum.at(closest, pi, gap.min(axis=1))

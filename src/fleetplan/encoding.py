@@ -38,7 +38,8 @@ class VehicleEncoding:
     ``start``, ``goal`` ``(3,)`` body poses; ``via`` ``(n_via, 3)`` the initial via-point poses;
     ``via_half_width`` ``(n_via, 3)`` how far each via-point coordinate may move (m, m, rad);
     ``directions`` one +1/-1 per piece; ``delay_max`` (s) bounds the departure delay when
-    ``timing`` is on.
+    ``timing`` is on; ``d_initial`` ``(pieces, 2)`` the first guess of every piece's (d1, d2)
+    when the route came with one (a car route's arcs), else a third of each chord.
     """
 
     start: FloatArray
@@ -49,6 +50,7 @@ class VehicleEncoding:
     timing: bool = False
     delay_max: float = 0.0
     min_scale: float = 0.0  # m, see chords()
+    d_initial: FloatArray | None = None
 
     @classmethod
     def direct(
@@ -115,7 +117,12 @@ class VehicleEncoding:
 
     def initial(self) -> FloatArray:
         """A sensible first guess: d = chord / 3 (a near-straight piece), no delay, full speed."""
-        parts = [np.repeat(self.chords(), 2) / 3.0]
+        if self.d_initial is not None:
+            lo, hi = self.bounds()
+            k = 2 * self.pieces
+            parts = [np.clip(np.asarray(self.d_initial, dtype=float).ravel(), lo[:k], hi[:k])]
+        else:
+            parts = [np.repeat(self.chords(), 2) / 3.0]
         if self.n_via:
             parts.append(self.via.ravel())
         if self.timing:
@@ -125,13 +132,13 @@ class VehicleEncoding:
     def with_timing(self, timing: bool, delay_max: float) -> VehicleEncoding:
         return VehicleEncoding(
             self.start, self.goal, self.via, self.via_half_width, self.directions, timing,
-            delay_max, self.min_scale,
+            delay_max, self.min_scale, self.d_initial,
         )
 
     def with_scale(self, min_scale: float) -> VehicleEncoding:
         return VehicleEncoding(
             self.start, self.goal, self.via, self.via_half_width, self.directions, self.timing,
-            self.delay_max, min_scale,
+            self.delay_max, min_scale, self.d_initial,
         )
 
     def decode(self, x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:

@@ -168,11 +168,11 @@ class PathGrid:
     ``kappa_max`` ``(*B,)`` is the largest |curvature| seen at any node or midpoint;
     ``regularity`` ``(*B,)`` the smallest |B'(u)| over the nodes of every piece divided by that
     piece's control-polygon length (a near-cusp of a piece has a regularity near 0);
-    ``sagitta`` ``(*B,)`` a bound on how far the curve strays from the polyline through the nodes
+    ``sagitta`` ``(*B, M-1)`` per interval a bound on how far the curve strays from its chord
     (m): an interval of arc length h whose curvature stays below K deviates from its chord by at
-    most K h^2 / 8 (a circular arc's sagitta, to leading order); a point at a fraction of the arc
-    length and the point at the same fraction of the chord differ by that plus a term of order
-    K^2 h^3, covered by a factor 1.1.
+    most K h^2 / 8 (a circular arc's sagitta, to leading order), and the point at a fraction f of
+    the arc length from the point at the same fraction of the chord by 4 f (1 - f) times that,
+    plus a term of order K^2 h^3 covered by a factor 1.1. At the nodes the two coincide.
     """
 
     #: Fields that describe the grid itself, the same for every batch row.
@@ -356,7 +356,7 @@ def discretise(
         left, right = _interval_demands(k_node, x_in, k_in, sp_node, sp_in, k_int, yaw)
         k_cons[..., :-1] = np.maximum(k_cons[..., :-1], left)
         k_cons[..., 1:] = np.maximum(k_cons[..., 1:], right)
-    sag = 1.1 * (k_int * ds * ds).max(axis=(-1, -2)) / 8.0
+    sag = 1.1 * k_int * ds * ds / 8.0  # (*B, P, n-1)
 
     batch = cp.shape[:-3]
     m = n_pieces * (n - 1) + 1
@@ -388,7 +388,8 @@ def discretise(
     # reverses inside the interval), which the node speeds alone can miss.
     dots = (d1_nodes[..., :-1, :] * d1_nodes[..., 1:, :]).sum(axis=-1)
     regularity = np.where((dots < 0).any(axis=-1), 0.0, regularity).min(axis=-1)
-    return PathGrid(s, points, kappa, kappa_max, stop, piece, u0, u1, regularity, sag)
+    sag_flat = sag.reshape(*batch, n_pieces * (n - 1))
+    return PathGrid(s, points, kappa, kappa_max, stop, piece, u0, u1, regularity, sag_flat)
 
 
 @dataclass(frozen=True)

@@ -132,10 +132,13 @@ class ObstacleField:
         points: FloatArray,
         radius: float | FloatArray,
         control_points: FloatArray | None = None,
+        bulge: FloatArray | None = None,
     ) -> Clearance:
         """Clearance of paths through ``points`` ``(R, M, 2)`` for a disc of ``radius`` (m).
 
-        ``radius`` is one float or one per path ``(R,)``.
+        ``radius`` is one float or one per path ``(R,)``; ``bulge`` ``(R, M-1)`` (m) how far the
+        true path may stray from each segment between nodes (the grid's sagitta): the circles'
+        segment distances are reduced by it (the nodes themselves lie on the path).
 
         With ``control_points`` ``(R, P, 4, 2)`` (the pieces the M = P (n - 1) + 1 nodes were
         taken from), a circle whose distance from a piece's control hull exceeds its grown radius
@@ -149,6 +152,8 @@ class ObstacleField:
             # Segment between consecutive nodes against each centre: a path that crosses a small
             # circle between two nodes is still caught.
             seg, seg_which = self._circle_segments(points, radius, control_points)
+            if bulge is not None:
+                seg = seg - bulge
             node = np.full((r, m), np.inf)
             node_which = np.zeros((r, m), dtype=np.intp)
             node[:, :-1], node_which[:, :-1] = seg, seg_which

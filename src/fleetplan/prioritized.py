@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fleetplan.cost import FleetCost, Traffic
-from fleetplan.profile import sample_grid_points
+from fleetplan.profile import sample_grid_track
 
 if TYPE_CHECKING:
     from fleetplan.planner import SearchContext
@@ -76,10 +76,15 @@ def blocking_scores(ctx: SearchContext, solo_x: list[FloatArray]) -> FloatArray:
     return score
 
 
-def _trajectory(ctx: SearchContext, i: int, x: FloatArray, times: FloatArray) -> FloatArray:
-    """Vehicle i's positions ``(K, 2)`` at ``times`` on the search grid."""
+def _trajectory(
+    ctx: SearchContext, i: int, x: FloatArray, times: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Vehicle i's positions ``(K, 2)`` at ``times`` on the search grid, and their distance
+    bound ``(K,)`` from the true curve."""
     grid, prof, delay, scale = ctx.track(i, x)
-    return sample_grid_points(prof, grid.points, times, delay, scale)[0]
+    pos, dev = sample_grid_track(prof, grid.points, grid.sagitta, times, delay, scale)
+    assert dev is not None
+    return pos[0], dev[0]
 
 
 def _finish(ctx: SearchContext, i: int, x: FloatArray) -> float:
@@ -112,17 +117,18 @@ def _traffic(
     }
     horizon = max([horizon] + list(t_park.values())) + dt
     times = np.arange(int(np.ceil(horizon / dt)) + 2) * dt
-    pos = [_trajectory(ctx, j, x, times) for j, x in fixed.items()]
+    moving = [_trajectory(ctx, j, x, times) for j, x in fixed.items()]
+    pos = [p for p, _ in moving]
+    deviation = [e for _, e in moving]
     for j in parked:
         start = np.asarray(ctx.scenario.vehicles[j].start[:2], dtype=float)
         track = np.broadcast_to(start, (times.size, 2)).copy()
         track[times > t_park[j]] = start + 1.0e9
         pos.append(track)
+        deviation.append(np.zeros(times.size))
     a_bound = np.array([ctx.specs[j].a_bound for j in list(fixed)] + [0.0] * len(parked))
-    sag = [float(ctx.track(j, x)[0].sagitta[0]) for j, x in fixed.items()]
-    deviation = np.array(sag + [0.0] * len(parked))
     sep = ctx.separation[np.ix_(free, others)]
-    return Traffic(np.stack(pos), a_bound, sep, dt, deviation)
+    return Traffic(np.stack(pos), a_bound, sep, dt, np.stack(deviation))
 
 
 def _seeds(x: FloatArray, delay_max: float, n: int) -> FloatArray:

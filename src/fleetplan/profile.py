@@ -344,13 +344,30 @@ def sample_grid_points(
     delay: ArrayLike = 0.0,
     scale: ArrayLike = 1.0,
 ) -> FloatArray:
-    """Positions of a batch of profiled paths at common ``times``, for the search.
+    """Positions ``(R, K, 2)`` of a batch of profiled paths at common ``times``, for the search.
+
+    See :func:`sample_grid_track`, which also bounds the distance to the true curve.
+    """
+    return sample_grid_track(profile, points, None, times, delay, scale)[0]
+
+
+def sample_grid_track(
+    profile: GridProfile,
+    points: FloatArray,
+    sagitta: FloatArray | None,
+    times: FloatArray,
+    delay: ArrayLike = 0.0,
+    scale: ArrayLike = 1.0,
+) -> tuple[FloatArray, FloatArray | None]:
+    """Positions of a batch of profiled paths at common ``times``, and how far off they may be.
 
     ``profile`` with batch ``(R,)`` and M nodes, ``points`` ``(R, M, 2)`` the node positions,
-    ``times`` ``(K,)``, ``delay`` and ``scale`` ``(R,)`` -> ``(R, K, 2)``. Arc length follows the
-    exact piecewise-quadratic s(t); the position between two nodes is interpolated along the chord
-    (an error of about K ds^2 / 8, well below a millimetre on the search grid). Infinite-duration
-    rows stay at their start.
+    ``sagitta`` ``(R, M-1)`` each interval's chord deviation bound (``PathGrid.sagitta``) or
+    None, ``times`` ``(K,)``, ``delay`` and ``scale`` ``(R,)``. Returns positions ``(R, K, 2)``
+    and, with ``sagitta``, a bound ``(R, K)`` on the distance of each from the true position on
+    the curve (4 f (1 - f) x the interval's sagitta at the fraction f along it; 0 at the nodes).
+    Arc length follows the exact piecewise-quadratic s(t); the position between two nodes is
+    interpolated along the chord. Infinite-duration rows stay at their start.
     """
     r, m = profile.s.shape
     delay = np.broadcast_to(np.asarray(delay, dtype=float), (r,))
@@ -375,4 +392,7 @@ def sample_grid_points(
     frac = np.where(local <= 0.0, 0.0, frac)
     p0 = points[rows, idx]
     p1 = points[rows, idx + 1]
-    return p0 + frac[..., None] * (p1 - p0)
+    pos = p0 + frac[..., None] * (p1 - p0)
+    if sagitta is None:
+        return pos, None
+    return pos, 4.0 * frac * (1.0 - frac) * sagitta[rows, idx]
