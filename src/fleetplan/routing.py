@@ -42,6 +42,11 @@ FloatArray = NDArray[np.float64]
 #: Extra inflation of obstacles for route corners, as a fraction of the inflated size, plus metres.
 MARGIN_FRACTION = 0.15
 MARGIN_M = 0.02
+#: Car routes (:func:`car_encoding`): planning radius over the turning radius, clearance kept
+#: from obstacles and walls (m), and the search budget (node expansions, about 0.5 ms each).
+CAR_RADIUS_FACTOR = 1.1
+CAR_CLEARANCE = 0.1
+CAR_EXPANSIONS = 4000
 
 
 def initial_encodings(scenario: Any, obstacles: ObstacleField) -> list[VehicleEncoding]:
@@ -425,8 +430,47 @@ def _arc(pose: FloatArray, travel: float, radius: float, turn: float) -> FloatAr
     return np.array([q[0], q[1], _wrap(pose[2] + turn)])
 
 
+def car_encoding(
+    start: FloatArray, goal: FloatArray, radius: float, lim: Any, obstacles: ObstacleField
+) -> VehicleEncoding | None:
+    """A car's route from :func:`fleetplan.carpath.car_route` as an encoding, or None.
+
+    Only for vehicles with ``curvature_max`` (a turning radius). The route is planned with a
+    radius 10 % above the turning radius, so that the cubic pieces approximating its arcs (their
+    first (d1, d2) are the arcs' (4/3) tan(phi/4) R) stay within curvature_max with the search's
+    curvature margin; its poses become via-points that the swarm may move a little.
+    """
+    from fleetplan.carpath import car_route
+
+    if lim.curvature_max is None:
+        return None
+    route = car_route(
+        start,
+        goal,
+        CAR_RADIUS_FACTOR / lim.curvature_max,
+        obstacles,
+        radius,
+        allow_reverse=bool(lim.allow_reverse),
+        clearance=CAR_CLEARANCE,
+        max_expansions=CAR_EXPANSIONS,
+    )
+    if route is None or len(route.poses) < 2:
+        return None
+    chords = np.linalg.norm(np.diff(route.poses[:, :2], axis=0), axis=1)  # (K-1,)
+    near = np.minimum(chords[:-1], chords[1:])  # each via-point's shorter neighbouring piece
+    half = np.column_stack([0.25 * near, 0.25 * near, np.full(near.size, 0.2)])
+    half[:, :2] = np.clip(half[:, :2], 0.05, 1.0)
+    return VehicleEncoding(
+        route.poses[0], route.poses[-1], route.poses[1:-1].copy(), half.reshape(-1, 3),
+        route.directions, d_initial=route.d.copy(),
+    )
+
+
 def candidate_encodings(scenario: Any, obstacles: ObstacleField, i: int) -> list[VehicleEncoding]:
     """Every route shape the solo search tries for vehicle i.
+
+    A vehicle with a turning radius also gets the route of a hybrid A* search with
+    Reeds-Shepp paths (:func:`car_encoding`).
 
     Forward only, unless ``allow_reverse``: then also backing out of the start, backing into the
     goal, both, and reversing all the way (a forklift leaving and entering bays). A cusp starts
@@ -440,7 +484,8 @@ def candidate_encodings(scenario: Any, obstacles: ObstacleField, i: int) -> list
     first = route_encoding(start, goal, v.radius, obstacles)
     lim = scenario.vehicle_limits(i)
     if not lim.allow_reverse:
-        return [first]
+        car = car_encoding(start, goal, v.radius, lim, obstacles)
+        return [first] if car is None else [first, car]
     r_turn = 1.0 / lim.curvature_max if lim.curvature_max else max(2.0 * v.radius, 0.5)
     turns = (0.5 * np.pi, -0.5 * np.pi, 0.0)
     # Backing out: reverse from the start (travel = heading + pi).
@@ -448,7 +493,11 @@ def candidate_encodings(scenario: Any, obstacles: ObstacleField, i: int) -> list
     # Backing in: the reverse leg into the goal, traced back in time, runs forward from the goal.
     ins = [_arc(goal, goal[2], r_turn * 1.05, -t) for t in turns]
     ins = [np.array([q[0], q[1], q[2]]) for q in ins]
-    cands = [first, _chain([start, goal], [-1], v.radius, obstacles)]
+    cands = [first]
+    car = car_encoding(start, goal, v.radius, lim, obstacles)
+    if car is not None:
+        cands.append(car)
+    cands.append(_chain([start, goal], [-1], v.radius, obstacles))
     cands += [_chain([start, c, goal], [-1, 1], v.radius, obstacles) for c in outs]
     cands += [_chain([start, c, goal], [1, -1], v.radius, obstacles) for c in ins]
     cands += [_chain([start, a, b, goal], [-1, 1, -1], v.radius, obstacles) for a in outs[:2] for b in ins[:2]]
