@@ -193,11 +193,13 @@ def test_infeasible_plan_exits_1_and_still_writes_the_plan(tmp_path: Path, run_c
 
 
 def u_turn(tmp_path: Path) -> Path:
-    """Goal 1 m to the left, facing back, with curvature_max 0.5 1/m (turning radius 2 m)."""
+    """Goal 1 m to the left, facing back, with curvature_max 0.5 1/m (turning radius 2 m), in a
+    workspace 3 m wide: no loop of radius 2 m fits (a car route would otherwise find one)."""
     return write_yaml(
         tmp_path / "u-turn.yaml",
         {
             "name": "tight-u-turn",
+            "workspace": [-1.5, -1.0, 1.5, 2.0],
             "limits": {"v_max": 1.0, "a_t_max": 1.0, "a_r_max": 1.0, "curvature_max": 0.5},
             "vehicles": [{"id": "a", "start": [0.0, 0.0, 0.0], "goal": [0.0, 1.0, math.pi]}],
             "planner": {"seed": 0, "particles": 6, "iterations": 5},

@@ -59,6 +59,22 @@ MIN_REGULARITY = 0.05
 SEARCH_MARGIN = 1.0e-2
 
 
+#: Fewest grid nodes per piece a path of many pieces gets in the search (see search_nodes).
+MIN_NODES_PER_PIECE = 16
+
+
+def search_nodes(nodes_per_piece: int, pieces: int) -> int:
+    """Grid nodes per piece in the search for a path of ``pieces`` pieces.
+
+    ``nodes_per_piece`` for one or two pieces; a path of more pieces (a car route of many short
+    arcs) shares about twice that over all of them, at least ``MIN_NODES_PER_PIECE`` each: its
+    pieces are short, and the profile's cost grows with the number of nodes.
+    """
+    if pieces <= 2:
+        return int(nodes_per_piece)
+    return max(MIN_NODES_PER_PIECE, min(int(nodes_per_piece), int(np.ceil(2 * nodes_per_piece / pieces))))
+
+
 @dataclass(frozen=True)
 class VehicleSpec:
     """What the cost needs to know of one vehicle (limits as floats; inf = no limit)."""
@@ -251,7 +267,8 @@ class FleetCost:
             # fleetplan.planner.build_plan), so what the search checked is what is driven.
             lim = self._limits[members]  # (G, 6)
             yaw = bool(np.isfinite(lim[:, 4]).any())
-            grid = discretise(cp, self.settings.nodes_per_piece, directions, yaw=yaw)
+            nodes = search_nodes(self.settings.nodes_per_piece, len(directions))
+            grid = discretise(cp, nodes, directions, yaw=yaw)
             rows = np.repeat(lim, p, axis=0)
             prof = grid_profile(
                 grid,

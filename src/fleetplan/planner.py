@@ -30,6 +30,7 @@ from fleetplan.cost import (
     Traffic,
     VehicleSpec,
     interval_min_distance,
+    search_nodes,
 )
 from fleetplan.encoding import VehicleEncoding
 from fleetplan.geometry import BezierPath, PathGrid, discretise
@@ -453,7 +454,7 @@ def vehicle_plans(
         cp, delay, scale = enc.decode(np.asarray(x)[None])
         path = BezierPath(cp[0], enc.directions)
         if timing == "search":
-            prof = search_grid_profile(path, limits, ctx.cost.nodes_per_piece)
+            prof = search_grid_profile(path, limits, search_nodes(ctx.cost.nodes_per_piece, path.pieces))
         else:
             prof = time_optimal_profile(path, limits)
         out.append(VehiclePlan(path, prof, float(delay[0]), float(scale[0])))
