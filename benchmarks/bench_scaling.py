@@ -11,6 +11,7 @@ against N with a reference slope-2 (quadratic) line to ``docs/scaling.png``. Sin
 BLAS and OpenMP are pinned to one thread before numpy is imported.
 
     .venv/bin/python benchmarks/bench_scaling.py [--seeds K] [--sizes 5 10 20] [--time-limit S]
+        [--seeds-for 100:3] [--limit-for 100:300]
 """
 
 from __future__ import annotations
@@ -190,9 +191,28 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--plot", type=Path, default=PLOT_PATH, help=f"default {PLOT_PATH.relative_to(ROOT)}"
     )
+    parser.add_argument(
+        "--seeds-for",
+        action="append",
+        default=[],
+        metavar="N:K",
+        help="seeds 0 .. K-1 for size N instead (e.g. 100:3); repeatable",
+    )
+    parser.add_argument(
+        "--limit-for",
+        action="append",
+        default=[],
+        metavar="N:S",
+        help="time limit S for size N instead (e.g. 100:300); repeatable",
+    )
     args = parser.parse_args(argv)
     if args.seeds < 1 or any(n < 1 for n in args.sizes) or not args.time_limit > 0:
         parser.error("--seeds and --sizes must be >= 1, --time-limit > 0")
+    try:
+        seeds_for = {int(a): int(b) for a, b in (x.split(":") for x in args.seeds_for)}
+        limit_for = {int(a): float(b) for a, b in (x.split(":") for x in args.limit_for)}
+    except ValueError:
+        parser.error("--seeds-for and --limit-for take N:K")
 
     print(
         f"random scenes, sizes {args.sizes}, seeds 0..{args.seeds - 1}, "
@@ -200,8 +220,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     rows = []
     for n in args.sizes:
-        for seed in range(args.seeds):
-            r = run_one(n, seed, args.time_limit)
+        for seed in range(seeds_for.get(n, args.seeds)):
+            r = run_one(n, seed, limit_for.get(n, args.time_limit))
             rows.append(r)
             print(
                 f"  N={n:<4} seed={seed:<3} plan {r['plan_time_s']:8.2f} s  "
