@@ -10,9 +10,15 @@ the makespan is at least its time); ties by id. When a vehicle finds no feasible
 the front of the order and the round starts again (up to ``RETRIES`` orders, within the time
 limit); the best round (fewest failures, then makespan) is kept.
 
+Before the rounds, :func:`roundabout` tries the fleet at once with every head-on vehicle's
+keep-right via-point moved right by one common offset (a swap then needs no waiting); when that
+is feasible it replaces the rounds.
+
 Then joint refinement: the vehicles that finish last (within 10 % of the makespan, at most
 ``REFINE_GROUP``) are searched jointly against all others, a few rounds, keeping a change only
-when the plan stays feasible and the makespan shrinks.
+when the plan stays feasible and the makespan shrinks; and a large-neighbourhood search
+(:func:`replan_latest`) re-plans the latest vehicle with two of its neighbours. Neither runs
+when the makespan is already the longest time alone.
 """
 
 from __future__ import annotations
@@ -38,6 +44,9 @@ SOLO_PARTICLES = 20
 SOLO_ITERATIONS = 30
 REPLAN_ROUNDS = 8
 REPLAN_PATIENCE = 3
+#: A makespan within this fraction of the longest time alone (on the fine grid; the search
+#: grid runs up to ~0.5 % slower) is not shortened further.
+AT_BOUND = 5.0e-3
 ROUNDABOUT_MAX = 24
 
 
@@ -203,9 +212,12 @@ def prioritized_search(
     ctx.stages["prioritized_failures"] = best[0]
     xs = best[2]
     ctx.encodings[:] = best[3]  # the route shapes that round used
-    if best[0] == 0:
+    # Shortening the makespan: not when it is already (nearly) the longest time alone.
+    bound = float(np.max(solo_time)) * (1.0 + AT_BOUND)
+    if best[0] == 0 and best[1] > bound:
         xs = refine(ctx, xs)
-        xs = replan_latest(ctx, xs, seeds)
+        if max(_finish(ctx, j, x) for j, x in xs.items()) > bound:
+            xs = replan_latest(ctx, xs, seeds)
     return [xs[i] for i in range(n)]
 
 
