@@ -222,13 +222,14 @@ def peak_curvature(k_node: FloatArray, x_in: FloatArray, k_in: FloatArray) -> Fl
         xa, xb, xc = x[j - 1], x[j], x[j + 1]
         ya, yb, yc = y[j - 1], y[j], y[j + 1]
         # Newton form through the three points; about xb: y = yb + slope t + curv t^2.
-        s1 = (yb - ya) / (xb - xa)
-        s2 = (yc - yb) / (xc - xb)
-        curv = (s2 - s1) / (xc - xa)
+        s1 = (yb - ya) * (1.0 / (xb - xa))
+        s2 = (yc - yb) * (1.0 / (xc - xb))
+        curv = (s2 - s1) * (1.0 / (xc - xa))
         slope = s1 + curv * (xb - xa)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            top = np.where(curv < 0, yb - slope * slope / (4.0 * curv), yb)
-        local = (yb >= ya) & (yb >= yc)
+        # Only a local maximum with a concave parabola has a vertex above yb; elsewhere the
+        # guarded denominator makes the term vanish or the mask drops it.
+        top = yb - slope * slope / (4.0 * np.minimum(curv, -1e-200))
+        local = (yb >= ya) & (yb >= yc) & (curv < 0)
         best = np.where(local, np.maximum(best, top), best)
     return best
 
@@ -265,16 +266,15 @@ def _interval_demands(
     cum = [np.zeros_like(sp[0])]
     for j in range(1, x.size):
         cum.append(cum[-1] + (sp[j] + sp[j - 1]) * (x[j] - x[j - 1]))
-    total = cum[-1]
-    ok = (total > 0)[..., None]
-    lam = np.where(ok, np.stack(cum[1:-1], axis=-1) / np.where(ok, total[..., None], 1.0), x_in)
-    lam = np.clip(lam, 1e-9, 1.0 - 1e-9)
+    # A zero-length interval (total 0) gets lam = 0, clipped: its demands do not matter.
+    total = np.maximum(cum[-1], 1e-300)[..., None]
+    lam = np.minimum(np.maximum(np.stack(cum[1:-1], axis=-1) / total, 1e-9), 1.0 - 1e-9)
     inv0 = 1.0 / (1.0 - lam)
     inv1 = 1.0 / lam
-    rad0 = 1.0 / np.clip(k_node[..., :-1], 1e-12, None)
-    rad1 = 1.0 / np.clip(k_node[..., 1:], 1e-12, None)
-    rad_in = 1.0 / np.clip(k_in, 1e-12, None)
-    rad_peak = 1.0 / np.clip(k_peak, 1e-12, None)
+    rad0 = 1.0 / np.maximum(k_node[..., :-1], 1e-12)
+    rad1 = 1.0 / np.maximum(k_node[..., 1:], 1e-12)
+    rad_in = 1.0 / np.maximum(k_in, 1e-12)
+    rad_peak = 1.0 / np.maximum(k_peak, 1e-12)
     best0 = best1 = None
     for power in (1, 2) if yaw else (1,):  # radial acceleration (R), yaw rate (R^2)
         r0, r1, r_in = (rad0, rad1, rad_in) if power == 1 else (rad0**2, rad1**2, rad_in**2)
@@ -285,8 +285,8 @@ def _interval_demands(
         e0 = np.where(left_tight, r0, np.minimum(r0, lift0))
         e1 = np.where(left_tight, np.minimum(r1, lift1), r1)
         inner = peak < np.minimum(r0, r1)
-        e0 = np.clip(np.where(inner, peak, e0), 1e-300, None)
-        e1 = np.clip(np.where(inner, peak, e1), 1e-300, None)
+        e0 = np.maximum(np.where(inner, peak, e0), 1e-300)
+        e1 = np.maximum(np.where(inner, peak, e1), 1e-300)
         # Back to curvature, K = 1 / R.
         d0, d1 = (1.0 / e0, 1.0 / e1) if power == 1 else (1.0 / np.sqrt(e0), 1.0 / np.sqrt(e1))
         best0 = d0 if best0 is None else np.maximum(best0, d0)
