@@ -43,6 +43,7 @@ REFINE_ROUNDS = 3
 SOLO_PARTICLES = 20
 SOLO_ITERATIONS = 30
 REPLAN_ROUNDS = 8
+PATIENCE = 8
 REPLAN_PATIENCE = 3
 #: A makespan within this fraction of the longest time alone (on the fine grid; the search
 #: grid runs up to ~0.5 % slower) is not shortened further.
@@ -156,10 +157,14 @@ def prioritized_search(
     ids = [s.id for s in ctx.specs]
     n = len(ids)
     order = priority_order(ids, solo_time, blocking_scores(ctx, solo_x))
+    # A vehicle whose plan is feasible and no longer improving stops early (PATIENCE): in a
+    # large fleet most vehicles are settled after a few iterations.
     settings = replace(
         ctx.swarm,
         particles=min(ctx.swarm.particles, SOLO_PARTICLES),
         iterations=min(ctx.swarm.iterations, SOLO_ITERATIONS),
+        patience=PATIENCE,
+        settled_below=1e3,
     )
     best: tuple[int, float, dict[int, FloatArray], list[Any]] | None = None
     seeds = list(solo_x)

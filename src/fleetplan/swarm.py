@@ -32,6 +32,10 @@ class SwarmSettings:
     c1: float = 2.0  # cognitive
     c2: float = 2.0  # social
     velocity_clamp: float = 0.2  # fraction of each variable's range
+    #: Stop early once the best cost is below ``settled_below`` (a feasible plan) and has not
+    #: improved by more than 1e-4 (relative) for this many iterations; None: run them all.
+    patience: int | None = None
+    settled_below: float = float("inf")
 
 
 @dataclass(frozen=True)
@@ -108,4 +112,8 @@ def minimise(
         history.append(gbest_cost)
         if on_iteration is not None:
             on_iteration(k, gbest_cost)
+        p = settings.patience
+        if p is not None and k > p and gbest_cost < settings.settled_below:
+            if history[-1 - p] - gbest_cost <= 1e-4 * abs(history[-1 - p]):
+                break
     return SwarmResult(gbest, gbest_cost, np.asarray(history), evaluations, k, stopped)
