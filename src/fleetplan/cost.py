@@ -263,11 +263,11 @@ class FleetCost:
         for directions, members in groups.items():
             decoded = [decoded_all[i] for i in members]
             cp = np.concatenate([d[0] for d in decoded])  # (G*P, pieces, 4, 2), vehicle-major
-            # Conservative curvature: the final plan can then follow this very profile (see
-            # fleetplan.planner.build_plan), so what the search checked is what is driven.
             lim = self._limits[members]  # (G, 6)
             yaw = bool(np.isfinite(lim[:, 4]).any())
             nodes = search_nodes(self.settings.nodes_per_piece, len(directions))
+            # Conservative curvature: the final plan can then follow this very timing (see
+            # fleetplan.planner.build_plan), so what the search checked is what is driven.
             grid = discretise(cp, nodes, directions, yaw=yaw)
             rows = np.repeat(lim, p, axis=0)
             prof = grid_profile(

@@ -38,7 +38,7 @@ from fleetplan.obstacles import ObstacleField
 from fleetplan.profile import (
     VelocityProfile,
     fine_nodes_per_piece,
-    grid_profile,
+    profile_on_grid,
     time_optimal_profile,
 )
 from fleetplan.result import Plan, Samples, VehicleTrajectory, Violation
@@ -443,9 +443,9 @@ def vehicle_plans(
     """Paths and profiles of vehicles ``only`` (default all) from their variables.
 
     ``timing="fine"``: the minimum-time profile on the fine final grid (about 2 mm). ``"search"``:
-    the very profile the search evaluated (its coarse grid, conservative curvature, so every limit
-    holds between nodes too), mapped onto the curve through a fine grid; the fleet then keeps
-    exactly the timing the search checked for separation.
+    the search grid's profile (:func:`search_grid_profile`: the same timing the search checked for
+    separation, except where a curvature peak fell between its samples), mapped onto the curve
+    through a fine grid.
     """
     out = []
     for i, x in zip(only if only is not None else range(len(xs)), xs):
@@ -472,19 +472,8 @@ def search_grid_profile(path: BezierPath, limits: Any, nodes_per_piece: int) -> 
     """
     yaw = limits.yaw_rate_max is not None
     coarse = discretise(path.segments, nodes_per_piece, path.directions, yaw=yaw, extra_samples=29)
-    gp = grid_profile(
-        coarse,
-        limits.v_max,
-        limits.a_t_max,
-        limits.a_r_max,
-        friction_ellipse=bool(limits.friction_ellipse),
-        yaw_rate_max=np.inf if limits.yaw_rate_max is None else limits.yaw_rate_max,
-    )
     fine = _matched_geometry(path.grid(fine_nodes_per_piece(path, limits), yaw=yaw), coarse)
-    kmax = np.inf if limits.curvature_max is None else limits.curvature_max
-    return VelocityProfile(
-        path, coarse, gp.v, gp.t, gp.a, bool(fine.kappa_max <= kmax), geometry=fine
-    )
+    return profile_on_grid(path, coarse, limits, geometry=fine)
 
 
 def _matched_geometry(fine: PathGrid, coarse: PathGrid) -> PathGrid:

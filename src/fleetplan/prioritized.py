@@ -189,11 +189,7 @@ def prioritized_search(
                 initial = fc.initial()[None]
             x, cost = ctx.run_swarm(fc, f"vehicle {rank + 1}/{n} ({ids[i]})", initial, settings)
             if cost >= 1e3 and not ctx.should_stop():
-                before = ctx.encodings[i]
-                x, cost = _rescue(ctx, i, fixed, parked, traffic, settings, (x, cost))
-                if ctx.encodings[i] is not before:  # a new route shape: seed later rounds with it
-                    seeds[i] = x.copy()
-                    seeds[i][-2:] = (0.0, 1.0)
+                x, cost = _rescue(ctx, i, fixed, parked, traffic, settings, (x, cost), seeds)
             fixed[i] = x
             if cost >= 1e3:
                 failures.append(i)
@@ -310,11 +306,7 @@ def _repair(
         rows = [r for r in (fixed[i][None], seed_rows) if r.shape[1] == fc.dim]
         x, cost = ctx.run_swarm(fc, f"repair {ctx.specs[i].id}", np.vstack(rows), bigger)
         if cost >= 1e3 and not ctx.should_stop():
-            before = ctx.encodings[i]
-            x, cost = _rescue(ctx, i, others, [], traffic, bigger, (x, cost))
-            if ctx.encodings[i] is not before:  # a new route shape: later rounds start from it
-                seeds[i] = x.copy()
-                seeds[i][-2:] = (0.0, 1.0)
+            x, cost = _rescue(ctx, i, others, [], traffic, bigger, (x, cost), seeds)
         fixed[i] = x
         if cost >= 1e3:
             still.append(i)
@@ -330,6 +322,7 @@ def _rescue(
     traffic: Traffic | None,
     settings: Any,
     current: tuple[FloatArray, float],
+    seeds: list[FloatArray],
 ) -> tuple[FloatArray, float]:
     """Other route shapes for vehicle i, routed around the planned vehicles' goals.
 
@@ -337,7 +330,7 @@ def _rescue(
     for routing (not for the cost, which has them as traffic) those become circles of radius
     separation - own radius, and every route shape of :func:`candidate_encodings` is searched
     against the traffic by successive halving. The encoding changes only if that finds a better
-    particle.
+    particle; then ``seeds[i]`` becomes that particle leaving at once, for later rounds.
     """
     from fleetplan.obstacles import ObstacleField
     from fleetplan.planner import _successive_halving
@@ -368,6 +361,9 @@ def _rescue(
     )
     if best_cost < current[1]:
         ctx.encodings[i] = best_enc
+        # A new route shape: later rounds start vehicle i from it, leaving at once.
+        seeds[i] = best_x.copy()
+        seeds[i][-2:] = (0.0, 1.0)
         return best_x, best_cost
     ctx.encodings[i] = saved
     return current

@@ -314,6 +314,17 @@ def time_optimal_profile(
     if nodes_per_piece is None:
         nodes_per_piece = fine_nodes_per_piece(path, limits, ds)
     grid = path.grid(nodes_per_piece, yaw=limits.yaw_rate_max is not None)
+    return profile_on_grid(path, grid, limits)
+
+
+def profile_on_grid(
+    path: BezierPath, grid: PathGrid, limits: LimitsLike, geometry: PathGrid | None = None
+) -> VelocityProfile:
+    """The minimum-time profile of ``path`` on its ``grid`` (batch shape ``()``) under ``limits``.
+
+    ``geometry`` (a finer grid of the same path, see :attr:`VelocityProfile.geometry`) maps arc
+    length onto the curve and decides curvature_max, when given.
+    """
     yaw = np.inf if limits.yaw_rate_max is None else limits.yaw_rate_max
     kmax = np.inf if limits.curvature_max is None else limits.curvature_max
     prof = grid_profile(
@@ -325,7 +336,9 @@ def time_optimal_profile(
         yaw_rate_max=yaw,
         curvature_max=kmax,
     )
-    return VelocityProfile(path, grid, prof.v, prof.t, prof.a, bool(prof.curvature_ok))
+    geo = grid if geometry is None else geometry
+    curvature_ok = bool(geo.kappa_max <= kmax)
+    return VelocityProfile(path, grid, prof.v, prof.t, prof.a, curvature_ok, geometry=geometry)
 
 
 def fine_nodes_per_piece(path: BezierPath, limits: LimitsLike, ds: float = DEFAULT_DS) -> int:

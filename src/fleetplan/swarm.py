@@ -113,7 +113,12 @@ def minimise(
         if on_iteration is not None:
             on_iteration(k, gbest_cost)
         p = settings.patience
-        if p is not None and k > p and gbest_cost < settings.settled_below:
-            if history[-1 - p] - gbest_cost <= 1e-4 * abs(history[-1 - p]):
-                break
+        settled = (
+            p is not None
+            and k > p
+            and gbest_cost < settings.settled_below
+            and history[-1 - p] - gbest_cost <= 1e-4 * abs(history[-1 - p])
+        )
+        if settled:
+            break
     return SwarmResult(gbest, gbest_cost, np.asarray(history), evaluations, k, stopped)
