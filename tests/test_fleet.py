@@ -235,6 +235,30 @@ def test_broad_phase_keeps_the_chord_deviation_band() -> None:
     assert _separation_part(fc, x)[0] == pytest.approx(dense_violation[0], rel=1e-9)
 
 
+def test_a_parked_vehicle_leaves_the_picture_at_until() -> None:
+    """A vehicle parked at (10, 10) until sample 50 (t = 1 s), separation 1.5 m. A free vehicle
+    starting 1.28 m from it is caught; one driving through its spot from (2, 10), which gets
+    within 1.5 m of it only after t = 3 s, is not. (A parked vehicle once left by jumping 1e9 m
+    away; the interval of the jump read as a drive across the map.)"""
+    dt, k = 0.02, 400
+    spec = VehicleSpec("free", 0.25, 2.0, 2.0, 2.0, False, np.inf, np.inf)
+    for start, goal, caught in (
+        ((8.8, 10.5, 0.0), (12.0, 10.5, 0.0), True),
+        ((2.0, 10.0, 0.0), (14.0, 10.0, 0.0), False),
+    ):
+        traffic = Traffic(
+            np.broadcast_to(np.array([10.0, 10.0]), (k, 2))[None].copy(), np.array([0.0]),
+            np.array([[1.5]]), dt, until=np.array([50.0]),
+        )
+        enc = VehicleEncoding.direct(np.array(start), np.array(goal))
+        fc = FleetCost(
+            [spec], [enc], np.zeros((1, 1)), ObstacleField(), CostSettings(dt_check=dt), traffic
+        )
+        x = np.array([[1.0, 1.0]]) * (goal[0] - start[0]) / 3.0
+        assert bool(fc.evaluate(x).feasible[0]) is not caught
+        assert bool(_separation_part(fc, x)[0] > 0.0) is caught
+
+
 # -- fleetplan generate --------------------------------------------------------------------------
 def test_generated_documents_load() -> None:
     for kind, n, opts in (("swap", 6, {}), ("crossing", 6, {}), ("random", 6, {"seed": 2})):

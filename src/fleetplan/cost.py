@@ -129,7 +129,11 @@ class Traffic:
     After its last sample a vehicle stays where it is (at its goal). ``a_bound`` ``(G,)`` bounds
     each one's acceleration; ``separation`` ``(F, G)`` is the distance each free vehicle must keep
     from each of them; ``deviation`` ``(G, K)`` (m, default 0) how far each sample may be from
-    the true position on the curve (from :func:`fleetplan.profile.sample_grid_track`).
+    the true position on the curve (from :func:`fleetplan.profile.sample_grid_track`);
+    ``until`` ``(G,)`` (default: never) the sample index from which each one is out of the
+    picture: intervals from it on are not checked. A vehicle that leaves the picture keeps its
+    last position rather than jumping away, because a jump would be read as a straight drive
+    across the map within one interval.
     """
 
     positions: FloatArray
@@ -137,10 +141,13 @@ class Traffic:
     separation: FloatArray
     dt: float
     deviation: FloatArray | None = None
+    until: FloatArray | None = None
 
     def __post_init__(self) -> None:
         if self.deviation is None:
             object.__setattr__(self, "deviation", np.zeros(self.positions.shape[:2]))
+        if self.until is None:
+            object.__setattr__(self, "until", np.full(self.positions.shape[0], np.inf))
 
     def padded_deviation(self, k: int) -> FloatArray:
         """``deviation`` on ``k`` samples ``(G, k)``; held vehicles are at a node (0)."""
@@ -441,6 +448,7 @@ class FleetCost:
             rel = cand[pi[:, None], steps] - traffic[gi[:, None], steps]  # (T, w+1, 2)
             ints = steps[:, :-1]
             dmin = interval_min_distance(rel) - c_dev[pi[:, None], ints] - t_dev[gi[:, None], ints]  # (T, w)
+            dmin[ints >= np.asarray(self.traffic.until)[gi][:, None]] = np.inf  # gone by then
             gap = dmin - self.traffic.separation[i][gi][:, None]
             deficit = np.clip(margin - gap, 0.0, None)
             np.minimum.at(closest, pi, gap.min(axis=1))

@@ -130,15 +130,15 @@ def _traffic(
     moving = [_trajectory(ctx, j, x, times) for j, x in fixed.items()]
     pos = [p for p, _ in moving]
     deviation = [e for _, e in moving]
+    until = [np.inf] * len(moving)
     for j in parked:
         start = np.asarray(ctx.scenario.vehicles[j].start[:2], dtype=float)
-        track = np.broadcast_to(start, (times.size, 2)).copy()
-        track[times > t_park[j]] = start + 1.0e9
-        pos.append(track)
+        pos.append(np.broadcast_to(start, (times.size, 2)).copy())
         deviation.append(np.zeros(times.size))
+        until.append(float(np.searchsorted(times, t_park[j], side="right")))
     a_bound = np.array([ctx.specs[j].a_bound for j in list(fixed)] + [0.0] * len(parked))
     sep = ctx.separation[np.ix_(free, others)]
-    return Traffic(np.stack(pos), a_bound, sep, dt, np.stack(deviation))
+    return Traffic(np.stack(pos), a_bound, sep, dt, np.stack(deviation), np.asarray(until))
 
 
 def _seeds(x: FloatArray, delay_max: float, n: int) -> FloatArray:
