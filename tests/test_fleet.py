@@ -17,7 +17,7 @@ from fleetplan.encoding import VehicleEncoding
 from fleetplan.generate import generate
 from fleetplan.obstacles import ObstacleField
 from fleetplan.planner import plan
-from fleetplan.prioritized import priority_order
+from fleetplan.prioritized import _reorder, priority_order
 from fleetplan.profile import sample_grid_track
 from fleetplan.scenario import Scenario
 from fleetplan.verify import verify
@@ -135,6 +135,18 @@ def test_priority_order_is_longest_alone_first() -> None:
     solo = np.array([3.0, 5.0, 3.0, 1.0, 5.0])
     order = priority_order(ids, solo)
     assert order == [1, 4, 0, 2, 3]  # 5 s (b, e by id), 3 s (a, c), then 1 s
+
+
+def test_reorder_moves_a_failed_vehicle_just_before_what_blocked_it() -> None:
+    order = [0, 1, 2, 3, 4]
+    # Vehicle 3 met 1 (planned before it) and 4 (parked at its start, later): it goes just
+    # before 1; the others keep their order.
+    assert _reorder(order, [3], {3: [1, 4]}) == [0, 3, 1, 2, 4]
+    # Nobody planned before it in its way (or no blockers known): to the front.
+    assert _reorder(order, [2], {2: [4]}) == [2, 0, 1, 3, 4]
+    assert _reorder(order, [4], {}) == [4, 0, 1, 2, 3]
+    # Two failures, each placed in turn.
+    assert _reorder(order, [2, 4], {2: [1], 4: [3]}) == [0, 2, 1, 4, 3]
 
 
 def test_priority_order_of_a_generated_scene(scene_plans) -> None:

@@ -21,7 +21,14 @@ from fleetplan.cost import FleetCost, VehicleSpec
 from fleetplan.geometry import CubicBezier
 from fleetplan.obstacles import ObstacleField
 from fleetplan.planner import SearchContext, plan, solo_optimum
-from fleetplan.routing import MARGIN_FRACTION, MARGIN_M, initial_encodings, tangent_via_points
+from fleetplan.routing import (
+    MARGIN_FRACTION,
+    MARGIN_M,
+    boxed_in,
+    free_travel,
+    initial_encodings,
+    tangent_via_points,
+)
 from fleetplan.scenario import Scenario
 from fleetplan.verify import verify
 
@@ -311,3 +318,42 @@ def test_wall_across_the_workspace_is_reported() -> None:
     report = verify(sc, p)
     assert not report.ok
     assert report.failed("obstacle"), report.summary()
+
+
+# -- boxed-in poses ------------------------------------------------------------------------------
+def test_free_travel_closed_forms() -> None:
+    """A disc of radius 1 at the origin heading +x, a circle of radius 0.5 at (2.5, 0): straight
+    ahead it touches after 1 m. With (almost) no steering that is all it has forward; reverse
+    gear adds the full reach behind it; steering away gets it past the circle."""
+    field = ObstacleField(np.array([[2.5, 0.0]]), np.array([0.5]))
+    pose = np.array([0.0, 0.0, 0.0])
+    assert free_travel(pose, 1.0, 1e-9, field, allow_reverse=False) == pytest.approx(1.0, abs=0.025)
+    assert free_travel(pose, 1.0, 1e-9, field, allow_reverse=True) == pytest.approx(2.0)
+    # Curvature 1: the arc of radius 1 turns away; its far end at s = 2 is at
+    # (sin 2, 1 - cos 2) = (0.91, 1.42), 2.18 m from the circle's centre (> 1.5).
+    assert free_travel(pose, 1.0, 1.0, field, allow_reverse=False) == pytest.approx(2.0)
+    # A wall 2.2 m ahead in a 4.4 m wide box: forward only, every arc hits it within 1.2 m.
+    box = ObstacleField(workspace=(-2.2, -2.2, 2.2, 2.2))
+    assert free_travel(pose, 1.0, 0.2, box, allow_reverse=False) <= 1.2 + 1e-9
+
+
+def test_boxed_in_names_the_vehicle_and_pose() -> None:
+    """A car parked nose-in between two circles it can only leave sideways is boxed in; the
+    same car facing along the gap is not."""
+    base = {
+        "name": "boxed",
+        "limits": {"v_max": 2, "a_t_max": 1, "a_r_max": 1, "curvature_max": 1 / 3, "allow_reverse": True},
+        "obstacles": [{"center": [10.0, 12.7], "radius": 0.8}, {"center": [10.0, 7.3], "radius": 0.8}],
+        "workspace": [0, 0, 30, 20],
+    }
+    boxed = {
+        **base,
+        "vehicles": [{"id": "car", "start": [10.0, 10.0, np.pi / 2], "goal": [25.0, 10.0, 0.0], "radius": 1.8}],
+    }
+    sc = Scenario.from_dict(boxed)
+    out = boxed_in(sc, ObstacleField.from_scenario(sc))
+    assert set(out) == {"car"} and set(out["car"]) == {"start"}
+    assert out["car"]["start"] < 0.5
+    free = {**boxed, "vehicles": [{**boxed["vehicles"][0], "start": [10.0, 10.0, 0.0]}]}
+    sc = Scenario.from_dict(free)
+    assert boxed_in(sc, ObstacleField.from_scenario(sc)) == {}

@@ -46,9 +46,8 @@ def hull_distance(control_points: FloatArray, centers: FloatArray) -> FloatArray
     """
     cp = control_points[..., None, :, :]  # (..., 1, 4, 2)
     c = centers
-    d = np.full(cp.shape[:-3] + (len(c),), np.inf)
-    for i, j in _HULL_EDGES:
-        d = np.minimum(d, segment_point_distance(cp[..., i, :], cp[..., j, :], c))
+    # Shapes broadcast: centers (T, 1, 2) with control points (T, 4, 2) pair them row by row.
+    d = np.minimum.reduce([segment_point_distance(cp[..., i, :], cp[..., j, :], c) for i, j in _HULL_EDGES])
     inside = np.zeros(d.shape, dtype=bool)
     for i, j, k in _HULL_TRIANGLES:
         a, b, e = cp[..., i, :], cp[..., j, :], cp[..., k, :]
@@ -204,10 +203,19 @@ class ObstacleField:
             return d.min(axis=-1), d.argmin(axis=-1)
         pieces = control_points.shape[-3]
         n = (m - 1) // pieces + 1
-        near = hull_distance(control_points, self.centers) < reach[:, None, :]  # (R, P, C)
+        # Broad phase in two steps: the control points' bounding box (cheap, for all triples),
+        # then their convex hull (tighter) for the triples the box lets through.
+        lo = control_points.min(axis=-2)[:, :, None, :]  # (R, P, 1, 2)
+        hi = control_points.max(axis=-2)[:, :, None, :]
+        out = np.maximum(np.maximum(lo - self.centers, self.centers - hi), 0.0)  # (R, P, C, 2)
+        box = np.hypot(out[..., 0], out[..., 1])  # (R, P, C)
+        rows, piece, circ = np.nonzero(box < reach[:, None, :])
+        if rows.size:
+            hull = hull_distance(control_points[rows, piece], self.centers[circ][:, None, :])[:, 0]
+            keep = hull < reach[rows, circ]
+            rows, piece, circ = rows[keep], piece[keep], circ[keep]
         seg = np.full((r, m - 1), np.inf)
         seg_which = np.zeros((r, m - 1), dtype=np.intp)
-        rows, piece, circ = np.nonzero(near)
         if rows.size:
             idx = piece[:, None] * (n - 1) + np.arange(n - 1)[None, :]  # (T, n-1) segments
             a = points[rows[:, None], idx]

@@ -52,6 +52,10 @@ MARGIN_RETRIES = 2
 CHORD_DEVIATION = 2.0e-3  # m, see search_step
 REPAIRABLE = ("separation", "obstacle", "workspace", "curvature")
 METHODS = ("auto", "joint", "prioritized")
+#: With a time limit, the solo stage aims to use at most this share of it (the rest is for
+#: the fleet); its swarms are shortened as needed (``effort`` of :func:`_successive_halving`).
+SOLO_SHARE = 0.3
+MIN_SOLO_EFFORT = 0.15
 
 #: progress(stage, iteration, total, best_makespan, feasible)
 ProgressFn = Callable[[str, int, int, float, bool], None]
@@ -212,6 +216,18 @@ def plan(
     specs = ctx.specs
 
     solo_x, solo_time = solo_optimum(ctx)
+    from fleetplan.routing import boxed_in
+
+    boxed = boxed_in(scenario, ctx.obstacles)
+    if boxed:
+        # Not a proof of infeasibility (small back-and-forth shuffles could still get out), but
+        # no route shape of this planner can: say so rather than only failing.
+        ctx.stages["boxed_in"] = boxed
+        for vid, where in boxed.items():
+            for name, m in where.items():
+                log.warning(
+                    "%s's %s is boxed in: it can drive only %.2f m from it along any arc", vid, name, m
+                )
     # Departure delays and speed scales: on unless switched off. Some conflicts cannot be solved
     # by path shape alone (a head-on swap has every control point on one line).
     timing = cfg.timing != "off"
@@ -296,11 +312,17 @@ def solo_optimum(ctx: SearchContext) -> tuple[list[FloatArray], FloatArray]:
     from fleetplan.routing import candidate_encodings
 
     fine = ctx.cost
+    n = len(ctx.specs)
+    clock = time.perf_counter()
+    # With a time limit, the stage's end: the swarms shrink when the vehicles so far took longer
+    # than their share (this makes a time-limited search depend on the machine's speed).
+    stage_end = clock + SOLO_SHARE * (ctx.deadline - clock)
+    effort = 1.0
 
     xs: list[FloatArray] = []
-    times = np.zeros(len(ctx.specs))
+    times = np.zeros(n)
     shapes = []
-    for i in range(len(ctx.specs)):
+    for i in range(n):
         best: tuple[float, FloatArray, VehicleEncoding] | None = None
         # The first shape is the initial route (with its keep-right via-point for head-on pairs).
         cands = [ctx.encodings[i], *candidate_encodings(ctx.scenario, ctx.obstacles, i)[1:]]
@@ -313,8 +335,13 @@ def solo_optimum(ctx: SearchContext) -> tuple[list[FloatArray], FloatArray]:
             ctx.evaluations += fc.evaluations
             best = (cost, x, cands[0])
         else:
-            best = _successive_halving(ctx, i, cands, fine)
+            best = _successive_halving(ctx, i, cands, fine, effort=effort)
         assert best is not None
+        now = time.perf_counter()
+        if np.isfinite(stage_end) and i + 1 < n:
+            share = max(stage_end - now, 0.0) / (n - i - 1)
+            effort = float(np.clip(effort * share / max(now - clock, 1e-3), MIN_SOLO_EFFORT, 1.0))
+        clock = now
         ctx.encodings[i] = best[2]
         shapes.append("".join("F" if d > 0 else "R" for d in best[2].directions))
         xs.append(best[1])
@@ -329,12 +356,13 @@ def _successive_halving(
     cands: list[VehicleEncoding],
     settings: CostSettings,
     traffic: Traffic | None = None,
+    effort: float = 1.0,
 ) -> tuple[float, FloatArray, VehicleEncoding]:
     """Solo swarms over several route shapes: short runs for all, longer for the better half.
 
-    Rounds of 8, 20 and 40 iterations: after the first only the best quarter of the shapes (at
-    least three) go on, after the second the best two; each survivor continues from its best
-    particle.
+    Rounds of 8, 20 and 40 iterations (times ``effort``, at least 2): after the first only the
+    best quarter of the shapes (at least three) go on, after the second the best two; each
+    survivor continues from its best particle.
     """
     alive = [
         (enc, FleetCost([ctx.specs[i]], [enc], np.zeros((1, 1)), ctx.obstacles, settings, traffic))
@@ -343,6 +371,7 @@ def _successive_halving(
     starts = [fc.initial() for _, fc in alive]
     results: list[tuple[float, FloatArray, VehicleEncoding]] = []
     for rnd, iters in enumerate((8, 20, 40)):
+        iters = max(2, round(iters * effort))
         swarm = replace(ctx.swarm, particles=max(ctx.swarm.particles, 20), iterations=iters)
         results = []
         for (enc, fc), x0 in zip(alive, starts):

@@ -7,8 +7,10 @@ still to plan as discs parked at their starts (they are there at t = 0 whatever 
 
 Order heuristic: the vehicle with the longest time alone goes first (it has the least slack, and
 the makespan is at least its time); ties by id. When a vehicle finds no feasible plan, it moves to
-the front of the order and the round starts again (up to ``RETRIES`` orders, within the time
-limit); the best round (fewest failures, then makespan) is kept.
+the front of the order and the round starts again: up to ``QUICK_ORDERS`` quick rounds, then up to
+``RETRIES`` rounds in which a failing vehicle is also rescued (:func:`_rescue`: every route shape,
+routed around the parked vehicles), all within the time limit; the best round (fewest failures,
+then makespan) is kept.
 
 Before the rounds, :func:`roundabout` tries the fleet at once with every head-on vehicle's
 keep-right via-point moved right by one common offset (a swap then needs no waiting); when that
@@ -38,6 +40,7 @@ if TYPE_CHECKING:
 FloatArray = NDArray[np.float64]
 
 RETRIES = 3
+QUICK_ORDERS = 6
 REFINE_GROUP = 6
 REFINE_ROUNDS = 3
 SOLO_PARTICLES = 20
@@ -49,6 +52,9 @@ REPLAN_PATIENCE = 3
 #: grid runs up to ~0.5 % slower) is not shortened further.
 AT_BOUND = 5.0e-3
 ROUNDABOUT_MAX = 24
+#: Hybrid A* budget of a rescue's car route (cells; about 0.65 ms each): among parked discs a
+#: route is found quickly or not at all, and a failed search at the full budget took 2.6 s.
+RESCUE_EXPANSIONS = 1500
 
 
 def priority_order(
@@ -141,6 +147,45 @@ def _traffic(
     return Traffic(np.stack(pos), a_bound, sep, dt, np.stack(deviation), np.asarray(until))
 
 
+def _blockers(
+    ctx: SearchContext, i: int, x: FloatArray, traffic: Traffic, others: list[int]
+) -> list[int]:
+    """The vehicles of ``others`` (the rows of ``traffic``) that vehicle i's trajectory ``x``
+    comes closer to than the separation, at the traffic's time samples."""
+    dt = traffic.dt
+    k = max(traffic.positions.shape[1], int(np.ceil(_finish(ctx, i, x) / dt)) + 2)
+    pos, _ = _trajectory(ctx, i, x, np.arange(k) * dt)  # (K, 2)
+    dist = np.linalg.norm(traffic.padded(k) - pos[None], axis=2)  # (G, K)
+    dist[np.arange(k)[None, :] >= np.asarray(traffic.until)[:, None]] = np.inf
+    gap = dist.min(axis=1) - traffic.separation[0]
+    return [others[g] for g in np.flatnonzero(gap < 0.0)]
+
+
+def _reorder(order: list[int], failures: list[int], blockers: dict[int, list[int]]) -> list[int]:
+    """``order`` with each failed vehicle moved to just before the earliest vehicle in its way
+    that was planned before it (to the front when none was: it met only parked ones, or none)."""
+    new = list(order)
+    for j in failures:
+        ahead = [b for b in blockers.get(j, []) if new.index(b) < new.index(j)]
+        at = min((new.index(b) for b in ahead), default=0)
+        new.remove(j)
+        new.insert(at, j)
+    return new
+
+
+def _allow_wait(ctx: SearchContext, i: int, horizon: float) -> None:
+    """Let vehicle i wait at its start until every planned vehicle has stopped (``horizon``, s).
+
+    The delay bound starts at the longest time alone; in a dense fleet the vehicle that must
+    let others pass first may have to wait longer than that. Waiting until all planned vehicles
+    have arrived leaves only their parked discs in its way, so a larger bound never removes a
+    plan, and the swarm only uses what it needs (the makespan is minimised).
+    """
+    enc = ctx.encodings[i]
+    if enc.timing and horizon > enc.delay_max:
+        ctx.encodings[i] = enc.with_timing(True, horizon)
+
+
 def _seeds(x: FloatArray, delay_max: float, n: int) -> FloatArray:
     """Initial rows for one vehicle: its solo path leaving at a spread of delays, at full speed."""
     rows = np.repeat(np.asarray(x)[None], n, axis=0)
@@ -173,23 +218,38 @@ def prioritized_search(
     if ring is not None:
         fixed = dict(enumerate(ring))
         best = (0, max(_finish(ctx, j, x) for j, x in fixed.items()), fixed, list(ctx.encodings))
-    for attempt in range(0 if ring is not None else RETRIES):
+    # Quick rounds first: a vehicle that finds no plan is not rescued (a rescue searches every
+    # route shape and costs seconds, a whole round of settled vehicles a fraction of that), it
+    # just goes first in the next round. Once the failures repeat, or one fails with nobody
+    # planned before it (re-ordering cannot help it), the rounds rescue.
+    quick_left = QUICK_ORDERS
+    previous: list[int] = []
+    orders_seen: set[tuple[int, ...]] = set()
+    for attempt in range(0 if ring is not None else RETRIES + QUICK_ORDERS):
         tried += 1
+        quick = quick_left > 0
+        orders_seen.add(tuple(order))
         fixed: dict[int, FloatArray] = {}
         failures: list[int] = []
+        blockers: dict[int, list[int]] = {}
         for rank, i in enumerate(order):
             parked = [j for j in order[rank + 1 :]]
             # Planned vehicles are sampled until the last of them stops (then held at their
             # goals); the candidate's own samples run to its finish (see FleetCost._separation).
             horizon = max([_finish(ctx, j, x) for j, x in fixed.items()] + [0.0])
+            _allow_wait(ctx, i, horizon)
             traffic = _traffic(ctx, [i], fixed, parked, horizon)
             fc = ctx.fleet_cost([i], traffic)
             initial = _seeds(seeds[i], ctx.encodings[i].delay_max, settings.particles // 2)
             if initial.shape[1] != fc.dim:  # should not happen: seeds follow the encodings
                 initial = fc.initial()[None]
             x, cost = ctx.run_swarm(fc, f"vehicle {rank + 1}/{n} ({ids[i]})", initial, settings)
-            if cost >= 1e3 and not ctx.should_stop():
+            if cost >= 1e3 and not quick and not ctx.should_stop():
                 x, cost = _rescue(ctx, i, fixed, parked, traffic, settings, (x, cost), seeds)
+            if cost >= 1e3 and rank == 0:
+                quick_left = 0
+            if cost >= 1e3 and traffic is not None:
+                blockers[i] = _blockers(ctx, i, x, traffic, list(fixed) + parked)
             fixed[i] = x
             if cost >= 1e3:
                 failures.append(i)
@@ -199,15 +259,22 @@ def prioritized_search(
                     failures.append(j)
                 break
         if failures and not ctx.should_stop():
-            failures = _repair(ctx, fixed, failures, seeds, settings)
+            failures = _repair(ctx, fixed, failures, seeds, settings, rescue=not quick)
+        if quick:
+            quick_left = 0 if sorted(failures) == previous else quick_left - 1
+            previous = sorted(failures)
         makespan = max(_finish(ctx, j, x) for j, x in fixed.items())
         score = (len(failures), makespan)
         if best is None or score < best[:2]:
             best = (len(failures), makespan, dict(fixed), list(ctx.encodings))
         if not failures or ctx.should_stop():
             break
-        # Retry with the failed vehicles first, the rest in their previous order.
-        order = failures + [j for j in order if j not in failures]
+        # Retry with each failed vehicle just before the first planned vehicle in its way (the
+        # least change of order that lets it pass first); if that order was tried, with the
+        # failed vehicles first, the rest in their previous order.
+        order = _reorder(order, failures, blockers)
+        if tuple(order) in orders_seen:
+            order = failures + [j for j in order if j not in failures]
     assert best is not None
     ctx.stages["prioritized_orders_tried"] = tried
     ctx.stages["prioritized_failures"] = best[0]
@@ -284,13 +351,14 @@ def _repair(
     failures: list[int],
     seeds: list[FloatArray],
     settings: Any,
+    rescue: bool = True,
 ) -> list[int]:
     """Re-plan only the failed vehicles, each against all the others, before a full retry.
 
     A vehicle fails against the ones planned before it; the ones planned after it have since
     avoided its (infeasible) trajectory, so against the complete picture a fresh search with
-    the larger swarm and the other route shapes often succeeds. Returns the vehicles still
-    failing.
+    the larger swarm and (with ``rescue``) the other route shapes often succeeds. Returns the
+    vehicles still failing.
     """
     still: list[int] = []
     bigger = replace(settings, particles=ctx.swarm.particles, iterations=ctx.swarm.iterations)
@@ -300,12 +368,13 @@ def _repair(
             continue
         others = {j: x for j, x in fixed.items() if j != i}
         horizon = max([_finish(ctx, j, x) for j, x in others.items()] + [0.0])
+        _allow_wait(ctx, i, horizon)
         traffic = _traffic(ctx, [i], others, [], horizon)
         fc = ctx.fleet_cost([i], traffic)
         seed_rows = _seeds(seeds[i], ctx.encodings[i].delay_max, bigger.particles // 2)
         rows = [r for r in (fixed[i][None], seed_rows) if r.shape[1] == fc.dim]
         x, cost = ctx.run_swarm(fc, f"repair {ctx.specs[i].id}", np.vstack(rows), bigger)
-        if cost >= 1e3 and not ctx.should_stop():
+        if cost >= 1e3 and rescue and not ctx.should_stop():
             x, cost = _rescue(ctx, i, others, [], traffic, bigger, (x, cost), seeds)
         fixed[i] = x
         if cost >= 1e3:
@@ -352,7 +421,7 @@ def _rescue(
     enc0 = ctx.encodings[i]
     cands = [
         c.with_timing(True, enc0.delay_max)
-        for c in candidate_encodings(ctx.scenario, extended, i)
+        for c in candidate_encodings(ctx.scenario, extended, i, RESCUE_EXPANSIONS)
     ]
     cost_settings = ctx.cost
     saved = ctx.encodings[i]

@@ -431,7 +431,12 @@ def _arc(pose: FloatArray, travel: float, radius: float, turn: float) -> FloatAr
 
 
 def car_encoding(
-    start: FloatArray, goal: FloatArray, radius: float, lim: Any, obstacles: ObstacleField
+    start: FloatArray,
+    goal: FloatArray,
+    radius: float,
+    lim: Any,
+    obstacles: ObstacleField,
+    expansions: int = CAR_EXPANSIONS,
 ) -> VehicleEncoding | None:
     """A car's route from :func:`fleetplan.carpath.car_route` as an encoding, or None.
 
@@ -452,7 +457,7 @@ def car_encoding(
         radius,
         allow_reverse=bool(lim.allow_reverse),
         clearance=CAR_CLEARANCE,
-        max_expansions=CAR_EXPANSIONS,
+        max_expansions=expansions,
     )
     if route is None or len(route.poses) < 2:
         return None
@@ -466,11 +471,13 @@ def car_encoding(
     )
 
 
-def candidate_encodings(scenario: Any, obstacles: ObstacleField, i: int) -> list[VehicleEncoding]:
+def candidate_encodings(
+    scenario: Any, obstacles: ObstacleField, i: int, expansions: int = CAR_EXPANSIONS
+) -> list[VehicleEncoding]:
     """Every route shape the solo search tries for vehicle i.
 
     A vehicle with a turning radius also gets the route of a hybrid A* search with
-    Reeds-Shepp paths (:func:`car_encoding`).
+    Reeds-Shepp paths (:func:`car_encoding`, with a budget of ``expansions`` cells).
 
     Forward only, unless ``allow_reverse``: then also backing out of the start, backing into the
     goal, both, and reversing all the way (a forklift leaving and entering bays). A cusp starts
@@ -484,7 +491,7 @@ def candidate_encodings(scenario: Any, obstacles: ObstacleField, i: int) -> list
     first = route_encoding(start, goal, v.radius, obstacles)
     lim = scenario.vehicle_limits(i)
     if not lim.allow_reverse:
-        car = car_encoding(start, goal, v.radius, lim, obstacles)
+        car = car_encoding(start, goal, v.radius, lim, obstacles, expansions)
         return [first] if car is None else [first, car]
     r_turn = 1.0 / lim.curvature_max if lim.curvature_max else max(2.0 * v.radius, 0.5)
     turns = (0.5 * np.pi, -0.5 * np.pi, 0.0)
@@ -494,7 +501,7 @@ def candidate_encodings(scenario: Any, obstacles: ObstacleField, i: int) -> list
     ins = [_arc(goal, goal[2], r_turn * 1.05, -t) for t in turns]
     ins = [np.array([q[0], q[1], q[2]]) for q in ins]
     cands = [first]
-    car = car_encoding(start, goal, v.radius, lim, obstacles)
+    car = car_encoding(start, goal, v.radius, lim, obstacles, expansions)
     if car is not None:
         cands.append(car)
     cands.append(_chain([start, goal], [-1], v.radius, obstacles))
@@ -502,3 +509,68 @@ def candidate_encodings(scenario: Any, obstacles: ObstacleField, i: int) -> list
     cands += [_chain([start, c, goal], [1, -1], v.radius, obstacles) for c in ins]
     cands += [_chain([start, a, b, goal], [-1, 1, -1], v.radius, obstacles) for a in outs[:2] for b in ins[:2]]
     return cands
+
+
+#: A pose from which the vehicle can drive less than this (m) along any arc is boxed in.
+BOXED_TRAVEL_M = 1.0
+
+
+def free_travel(
+    pose: FloatArray,
+    radius: float,
+    curvature_max: float,
+    obstacles: ObstacleField,
+    allow_reverse: bool,
+    reach: float = 2.0,
+    steers: int = 21,
+) -> float:
+    """How far (m, at most ``reach``) a disc of ``radius`` can drive from ``pose`` ``(3,)``.
+
+    Along every arc of curvature in [-curvature_max, curvature_max] (``steers`` values,
+    straight included) from ``pose`` along its heading, and with ``allow_reverse`` also
+    against it, the longest clear start (samples every 2.5 cm). A car's path leaves and enters
+    a pose along its heading, so a small value means the pose is boxed in: leaving it would
+    take many back-and-forth shuffles.
+    """
+    x, y, th = (float(v) for v in pose)
+    s = np.linspace(0.0, reach, round(reach / 0.025) + 1)  # (S,)
+    k = np.linspace(-curvature_max, curvature_max, steers)[:, None]  # (K, 1)
+    arcs = []
+    for sign in (1.0, -1.0) if allow_reverse else (1.0,):
+        d = sign * s[None, :]  # (1, S)
+        # Exact arcs (the heading turns by k d); the straight line as the limit k -> 0.
+        small = np.abs(k) < 1e-12
+        kk = np.where(small, 1.0, k)
+        px = np.where(small, x + d * np.cos(th), x + (np.sin(th + kk * d) - np.sin(th)) / kk)
+        py = np.where(small, y + d * np.sin(th), y - (np.cos(th + kk * d) - np.cos(th)) / kk)
+        arcs.append(np.stack([px, py], axis=-1))  # (K, S, 2)
+    pts = np.concatenate(arcs)  # (A, S, 2)
+    a, n = pts.shape[:2]
+    # Per sample: each sample as a path of two equal nodes (the clearance of a point).
+    flat = pts.reshape(-1, 1, 2)
+    worst = obstacles.clearance(np.concatenate([flat, flat], axis=1), radius).worst.reshape(a, n)
+    blocked = worst < 0.0
+    first = np.where(blocked.any(axis=1), blocked.argmax(axis=1), n)  # (A,)
+    return float(s[max(int(first.max()) - 1, 0)])
+
+
+def boxed_in(scenario: Any, obstacles: ObstacleField) -> dict[str, dict[str, float]]:
+    """Vehicles with a turning radius whose start or goal is boxed in (:func:`free_travel`
+    below :data:`BOXED_TRAVEL_M`): vehicle id -> {"start" or "goal": metres}."""
+    out: dict[str, dict[str, float]] = {}
+    for i, v in enumerate(scenario.vehicles):
+        lim = scenario.vehicle_limits(i)
+        if lim.curvature_max is None:
+            continue
+        for name, pose in (("start", v.start), ("goal", v.goal)):
+            p = np.asarray(pose[:2], dtype=float)
+            room = obstacles.clearance(np.stack([p, p])[None], v.radius).worst[0]
+            if room >= BOXED_TRAVEL_M:  # free to move that far in any direction
+                continue
+            m = free_travel(
+                np.asarray(pose, dtype=float), v.radius, lim.curvature_max, obstacles,
+                bool(lim.allow_reverse), reach=BOXED_TRAVEL_M,
+            )
+            if m < BOXED_TRAVEL_M:
+                out.setdefault(v.id, {})[name] = m
+    return out
