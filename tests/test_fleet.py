@@ -7,6 +7,7 @@ Every plan made here goes through the independent verifier (:func:`fleetplan.ver
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -16,8 +17,8 @@ from fleetplan.cost import CostSettings, FleetCost, Traffic, VehicleSpec, interv
 from fleetplan.encoding import VehicleEncoding
 from fleetplan.generate import generate
 from fleetplan.obstacles import ObstacleField
-from fleetplan.planner import plan
-from fleetplan.prioritized import _reorder, priority_order
+from fleetplan.planner import SearchContext, build_plan, plan, solo_optimum
+from fleetplan.prioritized import _reorder, mend, prioritized_search, priority_order
 from fleetplan.profile import sample_grid_track
 from fleetplan.scenario import Scenario
 from fleetplan.verify import verify
@@ -127,6 +128,27 @@ def test_departure_delay_and_speed_scale_keep_every_limit(scene_plans, name: str
         assert float(speed.max()) <= v_max * v.speed_scale * (1 + 1e-6) + 1e-9
         # The finish time is the departure plus the (slowed) drive.
         assert v.finish_time >= v.departure
+
+
+def test_mend_replans_only_the_named_vehicles_with_the_larger_margin() -> None:
+    """After a final check's small miss the planner asks for more room and re-plans only the
+    vehicles involved (:func:`mend`); the others keep their decision vectors, and the mended
+    fleet is feasible in the search with the larger margin and verified."""
+    sc = Scenario.from_dict(generate("random", 6, seed=4))
+    ctx = SearchContext.build(sc, 0)
+    solo_x, solo_time = solo_optimum(ctx)
+    delay_max = float(max(np.max(solo_time), 1.0))
+    ctx.encodings = [e.with_timing(True, delay_max) for e in ctx.encodings]
+    xs = prioritized_search(ctx, [np.concatenate([x, [0.0, 1.0]]) for x in solo_x], solo_time)
+    ctx.cost = replace(ctx.cost, margin=4.0 * ctx.cost.margin)
+    new = mend(ctx, xs, [1, 3])
+    assert new is not None
+    for i in (0, 2, 4, 5):
+        assert np.array_equal(new[i], xs[i])
+    fc = ctx.fleet_cost(list(range(6)))
+    assert bool(fc.evaluate(np.concatenate(new)[None]).feasible[0])
+    assert verify(sc, build_plan(ctx, new, 0.01)).ok
+    assert mend(ctx, xs, []) is None
 
 
 # -- priority order -------------------------------------------------------------------------------

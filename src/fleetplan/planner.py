@@ -236,12 +236,17 @@ def plan(
         ctx.encodings = [e.with_timing(True, delay_max) for e in ctx.encodings]
         solo_x = [np.concatenate([x, [0.0, 1.0]]) for x in solo_x]
 
-    from fleetplan.prioritized import prioritized_search
+    from fleetplan.prioritized import mend, prioritized_search
 
     result = None
     start_x = solo_x
+    involved: list[int] = []
+    ids = [spec.id for spec in specs]
     for attempt in range(MARGIN_RETRIES + 1):
-        if method == "joint":
+        mended = mend(ctx, start_x, involved) if attempt and method != "joint" else None
+        if mended is not None:
+            best = mended
+        elif method == "joint":
             best = joint_search(ctx, start_x)
         else:
             best = prioritized_search(ctx, start_x, solo_time)
@@ -263,6 +268,7 @@ def plan(
         ctx.stages["margin_retries"] = attempt + 1
         ctx.stages["search_margin_m"] = ctx.cost.margin
         start_x = best
+        involved = sorted({ids.index(v) for c in close for v in c.vehicles if v in ids})
     assert result is not None
     ctx.stages["route_shapes"] = {
         spec.id: "".join("F" if d > 0 else "R" for d in enc.directions)

@@ -289,6 +289,24 @@ def prioritized_search(
     return [xs[i] for i in range(n)]
 
 
+def mend(ctx: SearchContext, xs: list[FloatArray], vehicles: list[int]) -> list[FloatArray] | None:
+    """Re-plan only ``vehicles``, each against all the others, under the current cost settings.
+
+    For a plan whose final check found small misses (the fine profiles run a little off the
+    search grid's timing): with the larger margin the planner then asks for, re-planning the
+    vehicles involved is far cheaper than searching the whole fleet again. Returns the new
+    decision vectors, or None when a vehicle still finds no feasible plan.
+    """
+    if not vehicles:
+        return None
+    fixed = dict(enumerate(xs))
+    settings = replace(ctx.swarm, patience=PATIENCE, settled_below=1e3)
+    if _repair(ctx, fixed, list(vehicles), list(xs), settings):
+        return None
+    ctx.stages["mended"] = ctx.stages.get("mended", 0) + len(vehicles)
+    return [fixed[i] for i in range(len(xs))]
+
+
 def roundabout(ctx: SearchContext, solo_x: list[FloatArray]) -> list[FloatArray] | None:
     """All head-on vehicles keep right by one common offset, all leaving at once, if that works.
 
