@@ -354,6 +354,10 @@ def test_boxed_in_names_the_vehicle_and_pose() -> None:
     out = boxed_in(sc, ObstacleField.from_scenario(sc))
     assert set(out) == {"car"} and set(out["car"]) == {"start"}
     assert out["car"]["start"] < 0.5
+    # The plan says so (and the planner logs a warning); no route shape gets it out.
+    p = plan(sc, time_limit=2.0)
+    assert p.planner["boxed_in"] == out
+    assert not p.feasible and not verify(sc, p).ok
     free = {**boxed, "vehicles": [{**boxed["vehicles"][0], "start": [10.0, 10.0, 0.0]}]}
     sc = Scenario.from_dict(free)
     assert boxed_in(sc, ObstacleField.from_scenario(sc)) == {}

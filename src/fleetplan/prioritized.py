@@ -7,10 +7,12 @@ still to plan as discs parked at their starts (they are there at t = 0 whatever 
 
 Order heuristic: the vehicle with the longest time alone goes first (it has the least slack, and
 the makespan is at least its time); ties by id. When a vehicle finds no feasible plan, it moves to
-the front of the order and the round starts again: up to ``QUICK_ORDERS`` quick rounds, then up to
+just before the first planned vehicle in its way (:func:`_reorder`; the front when none was) and
+the round starts again: up to ``QUICK_ORDERS`` quick rounds (quick rounds reuse the plans of an
+order's prefix that an earlier round already had), then up to
 ``RETRIES`` rounds in which a failing vehicle is also rescued (:func:`_rescue`: every route shape,
-routed around the parked vehicles), all within the time limit; the best round (fewest failures,
-then makespan) is kept.
+routed around the parked vehicles); under a time limit, rescue rounds go on until it. The best
+round (fewest failures, then makespan) is kept.
 
 Before the rounds, :func:`roundabout` tries the fleet at once with every head-on vehicle's
 keep-right via-point moved right by one common offset (a swap then needs no waiting); when that
@@ -225,7 +227,11 @@ def prioritized_search(
     quick_left = QUICK_ORDERS
     previous: list[int] = []
     orders_seen: set[tuple[int, ...]] = set()
-    for attempt in range(0 if ring is not None else RETRIES + QUICK_ORDERS):
+    prefix_cache: dict[tuple[int, ...], tuple[FloatArray, float, Any, list[int] | None]] = {}
+    # Under a time limit the rounds go on until it (the best round is kept whatever happens);
+    # without one, at most QUICK_ORDERS + RETRIES rounds.
+    rounds = RETRIES + QUICK_ORDERS if not np.isfinite(ctx.deadline) else 10**6
+    for attempt in range(0 if ring is not None else rounds):
         tried += 1
         quick = quick_left > 0
         orders_seen.add(tuple(order))
@@ -234,22 +240,42 @@ def prioritized_search(
         blockers: dict[int, list[int]] = {}
         for rank, i in enumerate(order):
             parked = [j for j in order[rank + 1 :]]
-            # Planned vehicles are sampled until the last of them stops (then held at their
-            # goals); the candidate's own samples run to its finish (see FleetCost._separation).
-            horizon = max([_finish(ctx, j, x) for j, x in fixed.items()] + [0.0])
-            _allow_wait(ctx, i, horizon)
-            traffic = _traffic(ctx, [i], fixed, parked, horizon)
-            fc = ctx.fleet_cost([i], traffic)
-            initial = _seeds(seeds[i], ctx.encodings[i].delay_max, settings.particles // 2)
-            if initial.shape[1] != fc.dim:  # should not happen: seeds follow the encodings
-                initial = fc.initial()[None]
-            x, cost = ctx.run_swarm(fc, f"vehicle {rank + 1}/{n} ({ids[i]})", initial, settings)
-            if cost >= 1e3 and not quick and not ctx.should_stop():
-                x, cost = _rescue(ctx, i, fixed, parked, traffic, settings, (x, cost), seeds)
+            # A quick round whose order starts as an earlier one did plans those vehicles
+            # against the same traffic (the same planned prefix, the same set still parked):
+            # their results are reused.
+            key = tuple(order[: rank + 1])
+            hit = prefix_cache.get(key) if quick else None
+            if hit is not None:
+                x, cost, ctx.encodings[i], blocked = hit
+            else:
+                # Planned vehicles are sampled until the last of them stops (then held at their
+                # goals); the candidate's own samples run to its finish (FleetCost._separation).
+                horizon = max([_finish(ctx, j, x) for j, x in fixed.items()] + [0.0])
+                _allow_wait(ctx, i, horizon)
+                traffic = _traffic(ctx, [i], fixed, parked, horizon)
+                fc = ctx.fleet_cost([i], traffic)
+                initial = _seeds(seeds[i], ctx.encodings[i].delay_max, settings.particles // 2)
+                if initial.shape[1] != fc.dim:  # should not happen: seeds follow the encodings
+                    initial = fc.initial()[None]
+                # Its own best path, leaving at once, is as early as it can finish (the solo
+                # optimum): when the traffic leaves that feasible, there is nothing to search.
+                first = float(fc(initial[:1])[0])
+                ctx.evaluations += 1
+                if first < 1e3:
+                    x, cost = initial[0].copy(), first
+                else:
+                    x, cost = ctx.run_swarm(fc, f"vehicle {rank + 1}/{n} ({ids[i]})", initial, settings)
+                if cost >= 1e3 and not quick and not ctx.should_stop():
+                    x, cost = _rescue(ctx, i, fixed, parked, traffic, settings, (x, cost), seeds)
+                blocked = None
+                if cost >= 1e3 and traffic is not None:
+                    blocked = _blockers(ctx, i, x, traffic, list(fixed) + parked)
+                if quick and not ctx.should_stop():
+                    prefix_cache[key] = (x, cost, ctx.encodings[i], blocked)
             if cost >= 1e3 and rank == 0:
                 quick_left = 0
-            if cost >= 1e3 and traffic is not None:
-                blockers[i] = _blockers(ctx, i, x, traffic, list(fixed) + parked)
+            if blocked is not None:
+                blockers[i] = blocked
             fixed[i] = x
             if cost >= 1e3:
                 failures.append(i)
@@ -275,6 +301,9 @@ def prioritized_search(
         order = _reorder(order, failures, blockers)
         if tuple(order) in orders_seen:
             order = failures + [j for j in order if j not in failures]
+        if tuple(order) in orders_seen:  # both seen: the failed first, the rest shuffled
+            rest = [j for j in order if j not in failures]
+            order = failures + [rest[k] for k in ctx.rng.permutation(len(rest))]
     assert best is not None
     ctx.stages["prioritized_orders_tried"] = tried
     ctx.stages["prioritized_failures"] = best[0]
