@@ -1,10 +1,11 @@
 """Which CL-CBS instances have a car boxed in at its start or goal under the default conversion.
 
-A 1.8 m disc (the default, covering the 3 m x 2 m car) that can drive less than 1 m along every
-arc of the 3 m turning radius, forwards and in reverse, is boxed in
-(:func:`fleetplan.routing.boxed_in`): getting out would take many back-and-forth shuffles, which
-no route shape of fleetplan has, so such an instance gets no feasible plan. CL-CBS plans the
-rectangle itself, which fits. The counts bound fleetplan's success rate per set.
+A 1.8 m disc (the default, covering the 3 m x 2 m car) that can drive less than 0.75 m along
+every arc of the 3 m turning radius, forwards and in reverse, is boxed in
+(:func:`fleetplan.routing.boxed_in`): getting out would take many short back-and-forth moves,
+which fleetplan's route shapes (a few cusps) do not have. It is not a proof of infeasibility,
+but no such instance was ever planned in our runs (a car with 0.88 m was). CL-CBS plans the
+rectangle itself, which fits.
 
     python benchmarks/clcbs_boxed.py [BENCHMARK_DIR]
 
@@ -43,8 +44,7 @@ def main() -> int:
             found = boxed_in(sc, ObstacleField.from_scenario(sc))
             if found:
                 boxed.append((path.name, found))
-        print(f"{name}: {len(boxed)} of {len(files)} instances boxed in (at most "
-              f"{100 * (len(files) - len(boxed)) / max(len(files), 1):.0f} % solvable)")
+        print(f"{name}: {len(boxed)} of {len(files)} instances with a boxed-in car")
         for file, found in boxed:
             where = ", ".join(f"{v} {pose} {m:.2f} m" for v, d in found.items() for pose, m in d.items())
             print(f"    {file}: {where}")

@@ -511,8 +511,9 @@ def candidate_encodings(
     return cands
 
 
-#: A pose from which the vehicle can drive less than this (m) along any arc is boxed in.
-BOXED_TRAVEL_M = 1.0
+#: A pose from which the vehicle can drive less than this (m) along any arc is boxed in. (On
+#: CL-CBS a car with 0.88 m was planned; none with 0.65 m or less ever was.)
+BOXED_TRAVEL_M = 0.75
 
 
 def free_travel(
