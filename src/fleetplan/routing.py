@@ -529,44 +529,37 @@ def free_travel(
 
     Along every arc of curvature in [-curvature_max, curvature_max] (``steers`` values,
     straight included) from ``pose`` along its heading, and with ``allow_reverse`` also
-    against it, the longest clear start (samples every 2.5 cm). A car's path leaves and enters
-    a pose along its heading, so a small value means the pose is boxed in: leaving it would
-    take many back-and-forth shuffles.
+    against it, the longest clear start (chords 2.5 cm long, checked as the car routes are).
+    A car's path leaves and enters a pose along its heading, so a small value means the pose is
+    boxed in: leaving it would take many back-and-forth shuffles.
     """
-    x, y, th = (float(v) for v in pose)
-    s = np.linspace(0.0, reach, round(reach / 0.025) + 1)  # (S,)
-    k = np.linspace(-curvature_max, curvature_max, steers)[:, None]  # (K, 1)
-    arcs = []
-    for sign in (1.0, -1.0) if allow_reverse else (1.0,):
-        d = sign * s[None, :]  # (1, S)
-        # Exact arcs (the heading turns by k d); the straight line as the limit k -> 0.
-        small = np.abs(k) < 1e-12
-        kk = np.where(small, 1.0, k)
-        px = np.where(small, x + d * np.cos(th), x + (np.sin(th + kk * d) - np.sin(th)) / kk)
-        py = np.where(small, y + d * np.sin(th), y - (np.cos(th + kk * d) - np.cos(th)) / kk)
-        arcs.append(np.stack([px, py], axis=-1))  # (K, S, 2)
-    pts = np.concatenate(arcs)  # (A, S, 2)
-    a, n = pts.shape[:2]
-    # Per sample: each sample as a path of two equal nodes (the clearance of a point).
-    flat = pts.reshape(-1, 1, 2)
-    worst = obstacles.clearance(np.concatenate([flat, flat], axis=1), radius).worst.reshape(a, n)
-    blocked = worst < 0.0
-    first = np.where(blocked.any(axis=1), blocked.argmax(axis=1), n)  # (A,)
-    return float(s[max(int(first.max()) - 1, 0)])
+    from fleetplan.carpath import _Collider, _sample_words
+
+    spacing = 0.025
+    signs = (1.0, -1.0) if allow_reverse else (1.0,)
+    # Arcs of the turning radius 1 / curvature_max with a fractional steer: curvature steer * k.
+    steer = np.tile(np.linspace(-1.0, 1.0, steers), len(signs))[:, None]  # (A, 1)
+    lengths = np.repeat(signs, steers)[:, None] * reach  # (A, 1), negative in reverse
+    pts = _sample_words(np.asarray(pose, dtype=float), steer, lengths, 1.0 / curvature_max, spacing)
+    blocked = ~_Collider(obstacles, radius, 0.0).free_chords(pts)  # (A, S)
+    first = np.where(blocked.any(axis=1), blocked.argmax(axis=1), blocked.shape[1])  # (A,)
+    return float(min(int(first.max()) * spacing, reach))
 
 
 def boxed_in(scenario: Any, obstacles: ObstacleField) -> dict[str, dict[str, float]]:
     """Vehicles with a turning radius whose start or goal is boxed in (:func:`free_travel`
     below :data:`BOXED_TRAVEL_M`): vehicle id -> {"start" or "goal": metres}."""
+    from fleetplan.carpath import _Collider
+
     out: dict[str, dict[str, float]] = {}
     for i, v in enumerate(scenario.vehicles):
         lim = scenario.vehicle_limits(i)
         if lim.curvature_max is None:
             continue
+        # A pose where a disc that much larger fits is free to move that far in any direction.
+        roomy = _Collider(obstacles, v.radius + BOXED_TRAVEL_M, 0.0)
         for name, pose in (("start", v.start), ("goal", v.goal)):
-            p = np.asarray(pose[:2], dtype=float)
-            room = obstacles.clearance(np.stack([p, p])[None], v.radius).worst[0]
-            if room >= BOXED_TRAVEL_M:  # free to move that far in any direction
+            if roomy.free(np.asarray(pose[:2], dtype=float)[None, None])[0]:
                 continue
             m = free_travel(
                 np.asarray(pose, dtype=float), v.radius, lim.curvature_max, obstacles,
