@@ -232,7 +232,7 @@ class FleetCost:
         self.slices = [slice(int(b - e.dim), int(b)) for b, e in zip(ends, encodings)]
         self.dim = int(ends[-1]) if len(ends) else 0
         self.evaluations = 0
-        self._traffic_cache: dict[int, tuple[FloatArray, FloatArray]] = {}
+        self._traffic_cache: dict[int, tuple[FloatArray, ...]] = {}
         self._a_bound = np.array([s.a_bound for s in specs])
         self._limits = np.array(
             [
@@ -415,10 +415,12 @@ class FleetCost:
             traffic = self.traffic.padded(n_win * w + 1)  # (G, K', 2)
             e = self.traffic.padded_deviation(n_win * w + 1)  # (G, K')
             t_dev = self.traffic.a_bound[:, None] * dt * dt / 8.0 + np.maximum(e[:, :-1], e[:, 1:])
-            cached = (traffic, t_dev, _window_boxes(traffic, w, n_win))
+            # Windows that start at or after a vehicle's ``until`` have nothing to check.
+            present = (np.arange(n_win) * w)[None, :] < np.asarray(self.traffic.until)[:, None]
+            cached = (traffic, t_dev, _window_boxes(traffic, w, n_win), present)
             self._traffic_cache.clear()
             self._traffic_cache[k] = cached
-        traffic, t_dev, t_win = cached  # (G, K', 2), (G, K'-1), (G, n_win, 4)
+        traffic, t_dev, t_win, present = cached  # (G, K', 2), (G, K'-1), (G, n_win, 4), (G, n_win)
         t_dev_max = t_dev.max(axis=1, initial=0.0)
         for i, cand in enumerate(pos):
             c_dev = dev[i]  # (P, K-1)
@@ -440,7 +442,7 @@ class FleetCost:
             gap_y = np.maximum(
                 c_win[:, None, :, 1] - t_win[None, :, :, 3], t_win[None, :, :, 1] - c_win[:, None, :, 3]
             )
-            near = (gap_x < reach) & (gap_y < reach)  # (P, G, n_win)
+            near = (gap_x < reach) & (gap_y < reach) & present[None]  # (P, G, n_win)
             pi, gi, wi = np.nonzero(near)
             if not pi.size:
                 continue
@@ -448,7 +450,8 @@ class FleetCost:
             rel = cand[pi[:, None], steps] - traffic[gi[:, None], steps]  # (T, w+1, 2)
             ints = steps[:, :-1]
             dmin = interval_min_distance(rel) - c_dev[pi[:, None], ints] - t_dev[gi[:, None], ints]  # (T, w)
-            dmin[ints >= np.asarray(self.traffic.until)[gi][:, None]] = np.inf  # gone by then
+            # A window that straddles ``until``: its later intervals are not checked.
+            dmin[ints >= np.asarray(self.traffic.until)[gi][:, None]] = np.inf
             gap = dmin - self.traffic.separation[i][gi][:, None]
             deficit = np.clip(margin - gap, 0.0, None)
             np.minimum.at(closest, pi, gap.min(axis=1))
