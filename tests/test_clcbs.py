@@ -231,9 +231,20 @@ def test_bad_options(kwargs: dict[str, Any], message: str) -> None:
 
 def test_from_file_goes_through_the_hook() -> None:
     sc = Scenario.from_file(OBSTACLE)
-    assert sc.name == "clcbs-50x50-5agents"  # the hook passes no file name
+    # Named after the file as load_scenario names it: a plan made by `fleetplan plan` must match
+    # the scenario that `fleetplan verify` reads from the same file.
+    assert sc.name == OBSTACLE.stem == load_scenario(OBSTACLE).name
     assert len(sc.vehicles) == 5 and len(sc.obstacles) == 25
     assert sc.vehicles[1].start == (24.0, 44.0, -1.57)
+    assert Scenario.from_dict(raw(OBSTACLE)).name == "clcbs-50x50-5agents"  # no file, no stem
+
+
+def test_cli_plan_then_verify_a_clcbs_instance(tmp_path: Path) -> None:
+    """`fleetplan plan INSTANCE` then `fleetplan verify INSTANCE RESULT` agree on the scenario
+    (they once named it differently, and verify failed every CL-CBS plan)."""
+    out = tmp_path / "r.json"
+    assert main(["plan", str(EMPTY), "--out", str(out), "--time-limit", "20", "-q"]) == 0
+    assert main(["verify", str(EMPTY), str(out), "-q"]) == 0
 
 
 def test_load_scenario_names_after_the_file_and_speaks_of_agents(tmp_path: Path) -> None:

@@ -25,6 +25,7 @@ from fleetplan.routing import (
     MARGIN_FRACTION,
     MARGIN_M,
     boxed_in,
+    candidate_encodings,
     free_travel,
     initial_encodings,
     tangent_via_points,
@@ -354,10 +355,36 @@ def test_boxed_in_names_the_vehicle_and_pose() -> None:
     out = boxed_in(sc, ObstacleField.from_scenario(sc))
     assert set(out) == {"car"} and set(out["car"]) == {"start"}
     assert out["car"]["start"] < 0.5
-    # The plan says so (and the planner logs a warning); no route shape gets it out.
+    # The plan says so (and the planner logs a warning). Its pocket is 0.2 m wide, narrower
+    # than the shuffle route's shortest step: nothing gets it out.
     p = plan(sc, time_limit=2.0)
     assert p.planner["boxed_in"] == out
     assert not p.feasible and not verify(sc, p).ok
     free = {**boxed, "vehicles": [{**boxed["vehicles"][0], "start": [10.0, 10.0, 0.0]}]}
     sc = Scenario.from_dict(free)
     assert boxed_in(sc, ObstacleField.from_scenario(sc)) == {}
+
+
+def test_shuffle_route_gets_a_boxed_in_car_out() -> None:
+    """A car nose-up 0.2 m from the top wall with a circle 0.3 m behind its left flank (CL-CBS
+    obstacle 15 ex3's agent2, moved) can drive 0.33 m at most along any arc: it is boxed in, and
+    leaving needs more back-and-forth pieces than the fixed route shapes have. The shuffle route
+    gets it out; the verifier checks the plan, heading continuity at every cusp included."""
+    doc = {
+        "name": "pocket",
+        "limits": {"v_max": 2, "a_t_max": 1, "a_r_max": 1, "curvature_max": 1 / 3, "allow_reverse": True},
+        "obstacles": [{"center": [25.8, 25.36], "radius": 0.8}],
+        "workspace": [0, 0, 30, 30],
+        "vehicles": [{"id": "car", "start": [27.0, 28.0, 1.57], "goal": [20.0, 20.0, -1.57], "radius": 1.8}],
+    }
+    sc = Scenario.from_dict(doc)
+    field = ObstacleField.from_scenario(sc)
+    assert boxed_in(sc, field) == {"car": {"start": pytest.approx(0.325, abs=0.03)}}
+    shapes = candidate_encodings(sc, field, 0)
+    cusps = [sum(a != b for a, b in zip(e.directions[:-1], e.directions[1:])) for e in shapes]
+    assert max(cusps) >= 4  # the shuffle route; the fixed shapes have at most 3
+    p = plan(sc, seed=0)
+    report = verify(sc, p)
+    assert p.feasible and report.ok, report.summary()
+    dirs = p.vehicles[0].directions
+    assert sum(a != b for a, b in zip(dirs[:-1], dirs[1:])) >= 4

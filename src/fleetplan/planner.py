@@ -220,13 +220,15 @@ def plan(
 
     boxed = boxed_in(scenario, ctx.obstacles)
     if boxed:
-        # Not a proof of infeasibility (small back-and-forth shuffles could still get out), but
-        # no route shape of this planner can: say so rather than only failing.
+        # Such a vehicle's only way out is a shuffle route (many short back-and-forth pieces,
+        # routing.candidate_encodings); where the search's lattice finds none, nothing gets it
+        # out: say so rather than only failing.
         ctx.stages["boxed_in"] = boxed
         for vid, where in boxed.items():
             for name, m in where.items():
                 log.warning(
-                    "%s's %s is boxed in: it can drive only %.2f m from it along any arc", vid, name, m
+                    "%s's %s is boxed in: it can drive only %.2f m from it along any arc "
+                    "(only a route of short back-and-forth pieces can get it out)", vid, name, m
                 )
     # Departure delays and speed scales: on unless switched off. Some conflicts cannot be solved
     # by path shape alone (a head-on swap has every control point on one line).

@@ -47,6 +47,15 @@ MARGIN_M = 0.02
 CAR_RADIUS_FACTOR = 1.1
 CAR_CLEARANCE = 0.1
 CAR_EXPANSIONS = 4000
+#: Shuffle routes for a boxed-in start or goal (:func:`shuffle_encoding`): the same search with
+#: a planning radius 4 % above the turning radius (the search's curvature margin is 2 %),
+#: clearance just above the search's margin (1 cm) plus the cubics' sagitta, and cells a tenth
+#: of the turning radius, so that steps of 0.45 m, and 0.15 m where blocked, fit the pocket;
+#: the budget is this many times that of the car routes.
+SHUFFLE_RADIUS_FACTOR = 1.04
+SHUFFLE_CLEARANCE = 0.03
+SHUFFLE_RESOLUTION = 0.1
+SHUFFLE_EXPANSIONS_FACTOR = 5
 
 
 def initial_encodings(scenario: Any, obstacles: ObstacleField) -> list[VehicleEncoding]:
@@ -437,33 +446,43 @@ def car_encoding(
     lim: Any,
     obstacles: ObstacleField,
     expansions: int = CAR_EXPANSIONS,
+    *,
+    radius_factor: float = CAR_RADIUS_FACTOR,
+    clearance: float = CAR_CLEARANCE,
+    resolution: float | None = None,
 ) -> VehicleEncoding | None:
     """A car's route from :func:`fleetplan.carpath.car_route` as an encoding, or None.
 
     Only for vehicles with ``curvature_max`` (a turning radius). The route is planned with a
-    radius 10 % above the turning radius, so that the cubic pieces approximating its arcs (their
-    first (d1, d2) are the arcs' (4/3) tan(phi/4) R) stay within curvature_max with the search's
-    curvature margin; its poses become via-points that the swarm may move a little.
+    radius ``radius_factor`` (default 10 %) above the turning radius, so that the cubic pieces
+    approximating its arcs (their first (d1, d2) are the arcs' (4/3) tan(phi/4) R) stay within
+    curvature_max with the search's curvature margin, keeping ``clearance`` (m) from obstacles,
+    on cells of ``resolution`` turning radii (default a third); its poses become via-points that
+    the swarm may move a little: by a quarter of the shorter neighbouring piece (5 cm to 1 m),
+    and its heading by 0.2 rad or, on pieces shorter than 1 m, in proportion (a shuffle's short
+    pieces turn little, so a larger change of heading would only break their curvature limit).
     """
     from fleetplan.carpath import car_route
 
     if lim.curvature_max is None:
         return None
+    r_turn = 1.0 / lim.curvature_max
     route = car_route(
         start,
         goal,
-        CAR_RADIUS_FACTOR / lim.curvature_max,
+        radius_factor * r_turn,
         obstacles,
         radius,
         allow_reverse=bool(lim.allow_reverse),
-        clearance=CAR_CLEARANCE,
+        clearance=clearance,
+        resolution=None if resolution is None else resolution * r_turn,
         max_expansions=expansions,
     )
     if route is None or len(route.poses) < 2:
         return None
     chords = np.linalg.norm(np.diff(route.poses[:, :2], axis=0), axis=1)  # (K-1,)
     near = np.minimum(chords[:-1], chords[1:])  # each via-point's shorter neighbouring piece
-    half = np.column_stack([0.25 * near, 0.25 * near, np.full(near.size, 0.2)])
+    half = np.column_stack([0.25 * near, 0.25 * near, 0.2 * np.minimum(near, 1.0)])
     half[:, :2] = np.clip(half[:, :2], 0.05, 1.0)
     return VehicleEncoding(
         route.poses[0], route.poses[-1], route.poses[1:-1].copy(), half.reshape(-1, 3),
@@ -484,6 +503,11 @@ def candidate_encodings(
     where a reversing arc of the turning radius (1 / curvature_max, or twice the vehicle radius)
     through a quarter turn left or right, or a straight back-up of that length, ends; for backing
     in, the same from the goal forwards. The swarm moves the cusps from there.
+
+    A car whose start or goal is boxed in (:func:`boxed_in`) also gets a shuffle route: the
+    car route again, planned tight (:data:`SHUFFLE_RADIUS_FACTOR`, :data:`SHUFFLE_CLEARANCE`)
+    on a lattice fine enough (:data:`SHUFFLE_RESOLUTION`) for the short back-and-forth pieces
+    that turn it round where it stands.
     """
     v = scenario.vehicles[i]
     start = np.asarray(v.start, dtype=float)
@@ -504,6 +528,14 @@ def candidate_encodings(
     car = car_encoding(start, goal, v.radius, lim, obstacles, expansions)
     if car is not None:
         cands.append(car)
+    if lim.curvature_max is not None and _boxed_poses(v, lim, obstacles):
+        shuffle = car_encoding(
+            start, goal, v.radius, lim, obstacles, SHUFFLE_EXPANSIONS_FACTOR * expansions,
+            radius_factor=SHUFFLE_RADIUS_FACTOR, clearance=SHUFFLE_CLEARANCE,
+            resolution=SHUFFLE_RESOLUTION,
+        )
+        if shuffle is not None:
+            cands.append(shuffle)
     cands.append(_chain([start, goal], [-1], v.radius, obstacles))
     cands += [_chain([start, c, goal], [-1, 1], v.radius, obstacles) for c in outs]
     cands += [_chain([start, c, goal], [1, -1], v.radius, obstacles) for c in ins]
@@ -546,25 +578,34 @@ def free_travel(
     return float(min(int(first.max()) * spacing, reach))
 
 
+def _boxed_poses(v: Any, lim: Any, obstacles: ObstacleField) -> dict[str, float]:
+    """Which of vehicle ``v``'s start and goal are boxed in: {"start" or "goal": metres}."""
+    from fleetplan.carpath import _Collider
+
+    out: dict[str, float] = {}
+    # A pose where a disc that much larger fits is free to move that far in any direction.
+    roomy = _Collider(obstacles, v.radius + BOXED_TRAVEL_M, 0.0)
+    for name, pose in (("start", v.start), ("goal", v.goal)):
+        if roomy.free(np.asarray(pose[:2], dtype=float)[None, None])[0]:
+            continue
+        m = free_travel(
+            np.asarray(pose, dtype=float), v.radius, lim.curvature_max, obstacles,
+            bool(lim.allow_reverse), reach=BOXED_TRAVEL_M,
+        )
+        if m < BOXED_TRAVEL_M:
+            out[name] = m
+    return out
+
+
 def boxed_in(scenario: Any, obstacles: ObstacleField) -> dict[str, dict[str, float]]:
     """Vehicles with a turning radius whose start or goal is boxed in (:func:`free_travel`
     below :data:`BOXED_TRAVEL_M`): vehicle id -> {"start" or "goal": metres}."""
-    from fleetplan.carpath import _Collider
-
     out: dict[str, dict[str, float]] = {}
     for i, v in enumerate(scenario.vehicles):
         lim = scenario.vehicle_limits(i)
         if lim.curvature_max is None:
             continue
-        # A pose where a disc that much larger fits is free to move that far in any direction.
-        roomy = _Collider(obstacles, v.radius + BOXED_TRAVEL_M, 0.0)
-        for name, pose in (("start", v.start), ("goal", v.goal)):
-            if roomy.free(np.asarray(pose[:2], dtype=float)[None, None])[0]:
-                continue
-            m = free_travel(
-                np.asarray(pose, dtype=float), v.radius, lim.curvature_max, obstacles,
-                bool(lim.allow_reverse), reach=BOXED_TRAVEL_M,
-            )
-            if m < BOXED_TRAVEL_M:
-                out.setdefault(v.id, {})[name] = m
+        found = _boxed_poses(v, lim, obstacles)
+        if found:
+            out[v.id] = found
     return out

@@ -664,9 +664,13 @@ class Scenario(_Model):
 
     @classmethod
     def from_file(cls, path: str | os.PathLike[str]) -> Scenario:
-        """Read a YAML or JSON scenario file; every problem raises :class:`ScenarioError`."""
+        """Read a YAML or JSON scenario file; every problem raises :class:`ScenarioError`.
+
+        A CL-CBS instance is named after the file's stem, as :func:`fleetplan.clcbs.load_scenario`
+        names it (so a plan of it and the file it came from match).
+        """
         data = load_document(path)
-        return cls._from_document(data, source=_source_name(path))
+        return cls._from_document(data, source=_source_name(path), stem=Path(path).stem)
 
     @classmethod
     def from_text(cls, text: str) -> Scenario:
@@ -683,12 +687,12 @@ class Scenario(_Model):
         return cls._from_document(data, source="<document>")
 
     @classmethod
-    def _from_document(cls, data: Any, source: str) -> Scenario:
+    def _from_document(cls, data: Any, source: str, stem: str | None = None) -> Scenario:
         if not isinstance(data, Mapping):
             raise ScenarioError(source, f"top level must be a mapping, got {_type_name(data)}")
         try:
             if "agents" in data and "map" in data and "vehicles" not in data:
-                data = _convert_clcbs(data, source)
+                data = _convert_clcbs(data, source, stem or None)
             return cls.model_validate(dict(data))
         except ValidationError as exc:
             raise ScenarioError.from_validation_error(exc) from None
@@ -873,8 +877,9 @@ def _parse_mapping(text: str, source: str) -> dict[str, Any]:
     return data
 
 
-def _convert_clcbs(data: Mapping[str, Any], source: str) -> Mapping[str, Any]:
-    """Hand a CL-CBS benchmark instance to :mod:`fleetplan.clcbs` (imported only when needed)."""
+def _convert_clcbs(data: Mapping[str, Any], source: str, name: str | None) -> Mapping[str, Any]:
+    """Hand a CL-CBS benchmark instance to :mod:`fleetplan.clcbs` (imported only when needed);
+    ``name``: the scenario's name, None for the converter's default."""
     try:
         from fleetplan.clcbs import convert_clcbs
     except ModuleNotFoundError as exc:
@@ -884,7 +889,7 @@ def _convert_clcbs(data: Mapping[str, Any], source: str) -> Mapping[str, Any]:
     except ImportError as exc:
         raise ScenarioError(source, f"CL-CBS support is unavailable ({exc})") from None
     try:
-        converted = convert_clcbs(data)
+        converted = convert_clcbs(data, name=name)
     except ScenarioError:
         raise
     except Exception as exc:
