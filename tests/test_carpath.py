@@ -134,13 +134,13 @@ def check_route(
     return {"pieces": k - 1, "arcs": arcs, "reverse": reverse}
 
 
-def max_bezier_curvature(route: CarRoute) -> float:
-    """Largest |curvature| (1/m) of the cubics (p0, p0 + d1 t0, p1 - d2 t1, p1) per piece."""
+def controls(route: CarRoute) -> np.ndarray:
+    """The cubics ``(K-1, 4, 2)`` (p0, p0 + d1 t0, p1 - d2 t1, p1) of the route's pieces."""
     p = route.poses
     flip = np.where(np.asarray(route.directions) > 0, 0.0, np.pi)
     t0 = p[:-1, 2] + flip
     t1 = p[1:, 2] + flip
-    cp = np.stack(
+    return np.stack(
         [
             p[:-1, :2],
             p[:-1, :2] + route.d[:, :1] * np.stack([np.cos(t0), np.sin(t0)], -1),
@@ -149,7 +149,11 @@ def max_bezier_curvature(route: CarRoute) -> float:
         ],
         axis=-2,
     )
-    return float(np.abs(CubicBezier(cp).curvature(np.linspace(0.0, 1.0, 801))).max())
+
+
+def max_bezier_curvature(route: CarRoute) -> float:
+    """Largest |curvature| (1/m) of the route's cubics."""
+    return float(np.abs(CubicBezier(controls(route)).curvature(np.linspace(0.0, 1.0, 801))).max())
 
 
 def box(w: float = 30.0, h: float = 30.0, **kw) -> ObstacleField:
@@ -421,3 +425,28 @@ def test_any_pose_pair_in_an_empty_box_is_joined(start, goal) -> None:
     assert pose_error(route.poses[-1], goal) <= (0.0 if len(route.poses) > 1 else 1e-6)
     check_route(route, start, goal, 3.0, field, 1.1)
     assert route.length >= float(reeds_shepp_length(start, goal, 3.0)) - 1e-9
+
+
+def test_route_into_a_pocket_is_searched_from_it_and_reversed() -> None:
+    """A goal nose-up 0.2 m under the top wall with a circle 0.3 m behind its flank (the
+    shuffle test's pocket, tests/test_obstacles.py): searched from the goal (``from_goal``), the
+    route shuffles out and is driven back in. It is a valid route from start to goal; its
+    cubics are the reversed route's, in reverse order; reversing twice gives it back."""
+    field = ObstacleField(
+        np.array([[25.8, 25.36]]), np.array([0.8]), workspace=(0.0, 0.0, 30.0, 30.0)
+    )
+    start, goal = np.array([20.0, 20.0, 0.0]), np.array([27.0, 28.0, 1.57])
+    kw = {"clearance": 0.03, "resolution": 0.3, "max_expansions": 20000}
+    route = car_route(start, goal, 3.12, field, 1.8, from_goal=True, **kw)
+    assert route is not None and route.cusps >= 3
+    check_route(route, start, goal, 3.12, field, 1.8)
+    back = car_route(goal, start, 3.12, field, 1.8, **kw)
+    assert back is not None
+    np.testing.assert_array_equal(route.poses, back.poses[::-1])
+    assert route.directions == tuple(-k for k in back.directions[::-1])
+    np.testing.assert_allclose(controls(route), controls(back)[::-1, ::-1], atol=1e-12)
+    twice = route.reversed().reversed()
+    np.testing.assert_array_equal(twice.poses, route.poses)
+    assert twice.directions == route.directions and np.array_equal(twice.d, route.d)
+    with pytest.raises(ValueError, match="from_goal"):
+        car_route(start, goal, 3.12, field, 1.8, allow_reverse=False, from_goal=True)

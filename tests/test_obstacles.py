@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import replace
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -381,10 +382,10 @@ def test_shuffle_route_gets_a_boxed_in_car_out() -> None:
     field = ObstacleField.from_scenario(sc)
     assert boxed_in(sc, field) == {"car": {"start": pytest.approx(0.325, abs=0.03)}}
     shapes = candidate_encodings(sc, field, 0)
-    cusps = [sum(a != b for a, b in zip(e.directions[:-1], e.directions[1:])) for e in shapes]
+    cusps = [sum(a != b for a, b in pairwise(e.directions)) for e in shapes]
     assert max(cusps) >= 4  # the shuffle route; the fixed shapes have at most 3
     p = plan(sc, seed=0)
     report = verify(sc, p)
     assert p.feasible and report.ok, report.summary()
     dirs = p.vehicles[0].directions
-    assert sum(a != b for a, b in zip(dirs[:-1], dirs[1:])) >= 4
+    assert sum(a != b for a, b in pairwise(dirs)) >= 4

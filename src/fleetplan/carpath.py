@@ -122,6 +122,19 @@ class CarRoute:
         """Number of changes of driving direction (each at a pose)."""
         return sum(a != b for a, b in zip(self.directions[:-1], self.directions[1:]))
 
+    def reversed(self) -> CarRoute:
+        """The same curve driven from its end back to its start.
+
+        A car is time-reversible: every piece is driven the other way (forward becomes reverse)
+        with the same body headings. The travel direction at each pose flips, so a piece's
+        inner control points stay put when its (d1, d2) swap.
+        """
+        poses = self.poses[::-1].copy()
+        d = self.d[::-1, ::-1].copy()
+        poses.flags.writeable = False
+        d.flags.writeable = False
+        return CarRoute(poses, tuple(-k for k in self.directions[::-1]), d, self.length)
+
 
 # --------------------------------------------------------------------------------------------
 # Segments
@@ -1134,6 +1147,7 @@ def car_route(
     max_expansions: int = 20000,
     reverse_penalty: float = 1.5,
     switch_penalty: float = 3.0,
+    from_goal: bool = False,
 ) -> CarRoute | None:
     """A collision-free route of arcs of ``turn_radius`` and straights from ``start`` to ``goal``.
 
@@ -1144,7 +1158,10 @@ def car_route(
     :class:`_Collider`). ``allow_reverse``: whether reverse gear may be used. ``resolution``
     (m): the search's cell size, default ``turn_radius / 3``; primitives are 1.5 cells long.
     The search cost is the length driven, times ``reverse_penalty`` in reverse, plus
-    ``switch_penalty`` (m) per change of direction.
+    ``switch_penalty`` (m) per change of direction. ``from_goal`` (with reverse gear only)
+    searches from the goal to the start and returns that route reversed
+    (:meth:`CarRoute.reversed`): the search finds its way out of a tight pocket by shuffling,
+    but rarely into one, so a pocket at the goal is best searched from.
 
     Every piece between consecutive poses of the result is one arc (at most 90 degrees) or
     straight driven one way; a run shorter than :data:`SHORT_PIECE_M` is merged into a
@@ -1172,6 +1189,15 @@ def car_route(
     rev_pen = _positive(reverse_penalty, "reverse_penalty")
     sw_pen = _positive(switch_penalty, "switch_penalty", zero=True)
 
+    if from_goal:
+        if not allow_reverse:
+            raise ValueError("from_goal: needs allow_reverse (a forward-only route is not reversible)")
+        back = car_route(
+            g, s, r, obstacles, vehicle_radius, allow_reverse=True, clearance=clearance,
+            resolution=res, max_expansions=max_expansions, reverse_penalty=reverse_penalty,
+            switch_penalty=switch_penalty,
+        )
+        return None if back is None else back.reversed()
     sagitta = SAMPLE_SPACING_M**2 / (8.0 * r)
     ends = np.stack([s[:2], g[:2]])[:, None, :]  # (2, 1, 2): each pose alone
     if not _Collider(obstacles, reach, 0.0).free(ends).all():

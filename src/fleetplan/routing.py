@@ -450,6 +450,7 @@ def car_encoding(
     radius_factor: float = CAR_RADIUS_FACTOR,
     clearance: float = CAR_CLEARANCE,
     resolution: float | None = None,
+    from_goal: bool = False,
 ) -> VehicleEncoding | None:
     """A car's route from :func:`fleetplan.carpath.car_route` as an encoding, or None.
 
@@ -477,6 +478,7 @@ def car_encoding(
         clearance=clearance,
         resolution=None if resolution is None else resolution * r_turn,
         max_expansions=expansions,
+        from_goal=from_goal,
     )
     if route is None or len(route.poses) < 2:
         return None
@@ -525,14 +527,17 @@ def candidate_encodings(
     ins = [_arc(goal, goal[2], r_turn * 1.05, -t) for t in turns]
     ins = [np.array([q[0], q[1], q[2]]) for q in ins]
     cands = [first]
-    car = car_encoding(start, goal, v.radius, lim, obstacles, expansions)
+    boxed = _boxed_poses(v, lim, obstacles) if lim.curvature_max is not None else {}
+    # A boxed-in pose has no room for the car route's wider radius and clearance.
+    car = None if boxed else car_encoding(start, goal, v.radius, lim, obstacles, expansions)
     if car is not None:
         cands.append(car)
-    if lim.curvature_max is not None and _boxed_poses(v, lim, obstacles):
+    if boxed:
+        # Searched from the boxed end: the search shuffles out of a pocket, rarely into one.
         shuffle = car_encoding(
             start, goal, v.radius, lim, obstacles, SHUFFLE_EXPANSIONS_FACTOR * expansions,
             radius_factor=SHUFFLE_RADIUS_FACTOR, clearance=SHUFFLE_CLEARANCE,
-            resolution=SHUFFLE_RESOLUTION,
+            resolution=SHUFFLE_RESOLUTION, from_goal="start" not in boxed,
         )
         if shuffle is not None:
             cands.append(shuffle)
