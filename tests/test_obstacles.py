@@ -23,8 +23,10 @@ from fleetplan.geometry import CubicBezier
 from fleetplan.obstacles import ObstacleField
 from fleetplan.planner import SearchContext, plan, solo_optimum
 from fleetplan.routing import (
+    BOXED_TRAVEL_M,
     MARGIN_FRACTION,
     MARGIN_M,
+    TIGHT_TRAVEL_M,
     boxed_in,
     candidate_encodings,
     free_travel,
@@ -389,3 +391,25 @@ def test_shuffle_route_gets_a_boxed_in_car_out() -> None:
     assert p.feasible and report.ok, report.summary()
     dirs = p.vehicles[0].directions
     assert sum(a != b for a, b in pairwise(dirs)) >= 4
+
+
+def test_tight_goal_gets_the_tight_route() -> None:
+    """A goal 0.2 m from the west wall, facing east, with a circle 3.4 m ahead-left (CL-CBS
+    obstacle 20 ex9's agent8): not boxed in (1.1 m of free travel) but too tight for the car
+    route's 10 % wider radius and 10 cm clearance, and for the fixed route shapes. The tight
+    route (searched from the goal) reaches it; the plan passes the verifier."""
+    doc = {
+        "name": "tight",
+        "limits": {"v_max": 2, "a_t_max": 1, "a_r_max": 1, "curvature_max": 1 / 3, "allow_reverse": True},
+        "obstacles": [{"center": [5.06, 7.49], "radius": 0.8}],
+        "workspace": [0, 0, 30, 30],
+        "vehicles": [{"id": "car", "start": [14.0, 21.0, 0.0], "goal": [2.0, 6.0, 0.0], "radius": 1.8}],
+    }
+    sc = Scenario.from_dict(doc)
+    field = ObstacleField.from_scenario(sc)
+    assert boxed_in(sc, field) == {}
+    room = free_travel(np.array([2.0, 6.0, 0.0]), 1.8, 1 / 3, field, allow_reverse=True, reach=3.0)
+    assert BOXED_TRAVEL_M < room < TIGHT_TRAVEL_M
+    p = plan(sc, seed=0)
+    report = verify(sc, p)
+    assert p.feasible and report.ok, report.summary()

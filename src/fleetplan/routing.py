@@ -47,15 +47,16 @@ MARGIN_M = 0.02
 CAR_RADIUS_FACTOR = 1.1
 CAR_CLEARANCE = 0.1
 CAR_EXPANSIONS = 4000
-#: Shuffle routes for a boxed-in start or goal (:func:`shuffle_encoding`): the same search with
-#: a planning radius 4 % above the turning radius (the search's curvature margin is 2 %),
-#: clearance just above the search's margin (1 cm) plus the cubics' sagitta, and cells a tenth
-#: of the turning radius, so that steps of 0.45 m, and 0.15 m where blocked, fit the pocket;
+#: Tight routes for a start or goal in a tight spot (free travel below :data:`TIGHT_TRAVEL_M`)
+#: or where the car route found none: the same search with a planning radius 4 % above the
+#: turning radius (the search's curvature margin is 2 %), clearance just above the search's
+#: margin (1 cm) plus the cubics' sagitta, and cells a tenth of the turning radius, so that
+#: steps of 0.45 m, and 0.15 m where blocked, fit a pocket (it shuffles out of a boxed-in pose);
 #: the budget is this many times that of the car routes.
-SHUFFLE_RADIUS_FACTOR = 1.04
-SHUFFLE_CLEARANCE = 0.03
-SHUFFLE_RESOLUTION = 0.1
-SHUFFLE_EXPANSIONS_FACTOR = 5
+TIGHT_RADIUS_FACTOR = 1.04
+TIGHT_CLEARANCE = 0.03
+TIGHT_RESOLUTION = 0.1
+TIGHT_EXPANSIONS_FACTOR = 5
 
 
 def initial_encodings(scenario: Any, obstacles: ObstacleField) -> list[VehicleEncoding]:
@@ -506,10 +507,11 @@ def candidate_encodings(
     through a quarter turn left or right, or a straight back-up of that length, ends; for backing
     in, the same from the goal forwards. The swarm moves the cusps from there.
 
-    A car whose start or goal is boxed in (:func:`boxed_in`) also gets a shuffle route: the
-    car route again, planned tight (:data:`SHUFFLE_RADIUS_FACTOR`, :data:`SHUFFLE_CLEARANCE`)
-    on a lattice fine enough (:data:`SHUFFLE_RESOLUTION`) for the short back-and-forth pieces
-    that turn it round where it stands.
+    A car whose start or goal is in a tight spot (:func:`free_travel` below
+    :data:`TIGHT_TRAVEL_M`), or whose car route was not found, gets a tight route instead: the
+    car route planned tight (:data:`TIGHT_RADIUS_FACTOR`, :data:`TIGHT_CLEARANCE`) on a lattice
+    fine enough (:data:`TIGHT_RESOLUTION`) for the short back-and-forth pieces that turn a car
+    round where it stands, searched from the tighter end.
     """
     v = scenario.vehicles[i]
     start = np.asarray(v.start, dtype=float)
@@ -517,7 +519,7 @@ def candidate_encodings(
     first = route_encoding(start, goal, v.radius, obstacles)
     lim = scenario.vehicle_limits(i)
     if not lim.allow_reverse:
-        car = car_encoding(start, goal, v.radius, lim, obstacles, expansions)
+        car = _car_or_tight(v, lim, obstacles, expansions)
         return [first] if car is None else [first, car]
     r_turn = 1.0 / lim.curvature_max if lim.curvature_max else max(2.0 * v.radius, 0.5)
     turns = (0.5 * np.pi, -0.5 * np.pi, 0.0)
@@ -527,20 +529,9 @@ def candidate_encodings(
     ins = [_arc(goal, goal[2], r_turn * 1.05, -t) for t in turns]
     ins = [np.array([q[0], q[1], q[2]]) for q in ins]
     cands = [first]
-    boxed = _boxed_poses(v, lim, obstacles) if lim.curvature_max is not None else {}
-    # A boxed-in pose has no room for the car route's wider radius and clearance.
-    car = None if boxed else car_encoding(start, goal, v.radius, lim, obstacles, expansions)
+    car = _car_or_tight(v, lim, obstacles, expansions)
     if car is not None:
         cands.append(car)
-    if boxed:
-        # Searched from the boxed end: the search shuffles out of a pocket, rarely into one.
-        shuffle = car_encoding(
-            start, goal, v.radius, lim, obstacles, SHUFFLE_EXPANSIONS_FACTOR * expansions,
-            radius_factor=SHUFFLE_RADIUS_FACTOR, clearance=SHUFFLE_CLEARANCE,
-            resolution=SHUFFLE_RESOLUTION, from_goal="start" not in boxed,
-        )
-        if shuffle is not None:
-            cands.append(shuffle)
     cands.append(_chain([start, goal], [-1], v.radius, obstacles))
     cands += [_chain([start, c, goal], [-1, 1], v.radius, obstacles) for c in outs]
     cands += [_chain([start, c, goal], [1, -1], v.radius, obstacles) for c in ins]
@@ -548,6 +539,30 @@ def candidate_encodings(
     return cands
 
 
+def _car_or_tight(v: Any, lim: Any, obstacles: ObstacleField, expansions: int) -> VehicleEncoding | None:
+    """Vehicle ``v``'s car route, or its tight route (see :func:`candidate_encodings`)."""
+    if lim.curvature_max is None:
+        return None
+    start = np.asarray(v.start, dtype=float)
+    goal = np.asarray(v.goal, dtype=float)
+    room = _free_ends(v, lim, obstacles, TIGHT_TRAVEL_M)
+    if min(room.values()) >= TIGHT_TRAVEL_M:
+        car = car_encoding(start, goal, v.radius, lim, obstacles, expansions)
+        if car is not None:
+            return car
+    # The search shuffles out of a pocket, rarely into one: it starts at the tighter end.
+    return car_encoding(
+        start, goal, v.radius, lim, obstacles, TIGHT_EXPANSIONS_FACTOR * expansions,
+        radius_factor=TIGHT_RADIUS_FACTOR, clearance=TIGHT_CLEARANCE,
+        resolution=TIGHT_RESOLUTION,
+        from_goal=bool(lim.allow_reverse) and room["goal"] < room["start"],
+    )
+
+
+#: Where the vehicle can drive less than this (m) along every arc, the car route (its wider
+#: radius and clearance) is not tried: on CL-CBS it never found one below 1.6 m, and each failed
+#: search took almost 5 s.
+TIGHT_TRAVEL_M = 2.0
 #: A pose from which the vehicle can drive less than this (m) along any arc is boxed in. (On
 #: CL-CBS a car with 0.88 m was planned; none with 0.65 m or less ever was.)
 BOXED_TRAVEL_M = 0.75
@@ -583,22 +598,21 @@ def free_travel(
     return float(min(int(first.max()) * spacing, reach))
 
 
-def _boxed_poses(v: Any, lim: Any, obstacles: ObstacleField) -> dict[str, float]:
-    """Which of vehicle ``v``'s start and goal are boxed in: {"start" or "goal": metres}."""
+def _free_ends(v: Any, lim: Any, obstacles: ObstacleField, reach: float) -> dict[str, float]:
+    """:func:`free_travel` (at most ``reach``) from vehicle ``v``'s start and goal."""
     from fleetplan.carpath import _Collider
 
     out: dict[str, float] = {}
     # A pose where a disc that much larger fits is free to move that far in any direction.
-    roomy = _Collider(obstacles, v.radius + BOXED_TRAVEL_M, 0.0)
+    roomy = _Collider(obstacles, v.radius + reach, 0.0)
     for name, pose in (("start", v.start), ("goal", v.goal)):
         if roomy.free(np.asarray(pose[:2], dtype=float)[None, None])[0]:
+            out[name] = reach
             continue
-        m = free_travel(
+        out[name] = free_travel(
             np.asarray(pose, dtype=float), v.radius, lim.curvature_max, obstacles,
-            bool(lim.allow_reverse), reach=BOXED_TRAVEL_M,
+            bool(lim.allow_reverse), reach=reach,
         )
-        if m < BOXED_TRAVEL_M:
-            out[name] = m
     return out
 
 
@@ -610,7 +624,7 @@ def boxed_in(scenario: Any, obstacles: ObstacleField) -> dict[str, dict[str, flo
         lim = scenario.vehicle_limits(i)
         if lim.curvature_max is None:
             continue
-        found = _boxed_poses(v, lim, obstacles)
+        found = {k: m for k, m in _free_ends(v, lim, obstacles, BOXED_TRAVEL_M).items() if m < BOXED_TRAVEL_M}
         if found:
             out[v.id] = found
     return out
