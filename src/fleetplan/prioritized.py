@@ -153,13 +153,16 @@ def _blockers(
     ctx: SearchContext, i: int, x: FloatArray, traffic: Traffic, others: list[int]
 ) -> list[int]:
     """The vehicles of ``others`` (the rows of ``traffic``) that vehicle i's trajectory ``x``
-    comes closer to than the separation, at the traffic's time samples."""
+    comes closer to than the cost allows, at the traffic's time samples: the separation plus
+    the search's margin plus both samples' distance bounds from the true curves (a plan that
+    fails by less than the margin is as failed as one that collides)."""
     dt = traffic.dt
     k = max(traffic.positions.shape[1], int(np.ceil(_finish(ctx, i, x) / dt)) + 2)
-    pos, _ = _trajectory(ctx, i, x, np.arange(k) * dt)  # (K, 2)
+    pos, dev = _trajectory(ctx, i, x, np.arange(k) * dt)  # (K, 2), (K,)
     dist = np.linalg.norm(traffic.padded(k) - pos[None], axis=2)  # (G, K)
+    dist -= traffic.padded_deviation(k) + dev[None]
     dist[np.arange(k)[None, :] >= np.asarray(traffic.until)[:, None]] = np.inf
-    gap = dist.min(axis=1) - traffic.separation[0]
+    gap = dist.min(axis=1) - traffic.separation[0] - ctx.cost.margin
     return [others[g] for g in np.flatnonzero(gap < 0.0)]
 
 
