@@ -2,10 +2,9 @@
 
 A 1.8 m disc (the default, covering the 3 m x 2 m car) that can drive less than 0.75 m along
 every arc of the 3 m turning radius, forwards and in reverse, is boxed in
-(:func:`fleetplan.routing.boxed_in`): getting out would take many short back-and-forth moves,
-which fleetplan's route shapes (a few cusps) do not have. It is not a proof of infeasibility,
-but no such instance was ever planned in our runs (a car with 0.88 m was). CL-CBS plans the
-rectangle itself, which fits.
+(:func:`fleetplan.routing.boxed_in`): getting out takes many short back-and-forth moves, which
+only the tight route (:func:`fleetplan.routing.candidate_encodings`) has; the planner warns about
+such cars. CL-CBS plans the rectangle itself, which fits more easily.
 
     python benchmarks/clcbs_boxed.py [BENCHMARK_DIR]
 

@@ -560,11 +560,12 @@ def _car_or_tight(v: Any, lim: Any, obstacles: ObstacleField, expansions: int) -
 
 
 #: Where the vehicle can drive less than this (m) along every arc, the car route (its wider
-#: radius and clearance) is not tried: on CL-CBS it never found one below 1.6 m, and each failed
-#: search took almost 5 s.
+#: radius and clearance) is not tried: the four cars of CL-CBS obstacle 20 ex0-ex9 whose car
+#: route failed had 0.4-1.6 m, and each failed search took almost 5 s.
 TIGHT_TRAVEL_M = 2.0
-#: A pose from which the vehicle can drive less than this (m) along any arc is boxed in. (On
-#: CL-CBS a car with 0.88 m was planned; none with 0.65 m or less ever was.)
+#: A pose from which the vehicle can drive less than this (m) along any arc is boxed in: only
+#: the tight route's shuffles get it out (before there were tight routes, no car of CL-CBS with
+#: 0.65 m or less was ever planned; one with 0.88 m was), so the planner warns.
 BOXED_TRAVEL_M = 0.75
 
 
