@@ -54,8 +54,9 @@ REPLAN_PATIENCE = 3
 #: grid runs up to ~0.5 % slower) is not shortened further.
 AT_BOUND = 5.0e-3
 ROUNDABOUT_MAX = 24
-#: Hybrid A* budget of a rescue's car route (cells; about 0.65 ms each): among parked discs a
-#: route is found quickly or not at all, and a failed search at the full budget took 2.6 s.
+#: Hybrid A* budget of a rescue's car or tight route (cells; about 0.65 ms each): among parked
+#: discs a route is found quickly or not at all, and a failed search at the full budget took 2.6 s
+#: (next to a parked disc many poses are tight, and a tight route's budget is 5 times larger).
 RESCUE_EXPANSIONS = 1500
 
 
@@ -471,7 +472,7 @@ def _rescue(
     enc0 = ctx.encodings[i]
     cands = [
         c.with_timing(True, enc0.delay_max)
-        for c in candidate_encodings(ctx.scenario, extended, i, RESCUE_EXPANSIONS)
+        for c in candidate_encodings(ctx.scenario, extended, i, RESCUE_EXPANSIONS, RESCUE_EXPANSIONS)
     ]
     cost_settings = ctx.cost
     saved = ctx.encodings[i]

@@ -494,12 +494,17 @@ def car_encoding(
 
 
 def candidate_encodings(
-    scenario: Any, obstacles: ObstacleField, i: int, expansions: int = CAR_EXPANSIONS
+    scenario: Any,
+    obstacles: ObstacleField,
+    i: int,
+    expansions: int = CAR_EXPANSIONS,
+    tight_expansions: int | None = None,
 ) -> list[VehicleEncoding]:
     """Every route shape the solo search tries for vehicle i.
 
     A vehicle with a turning radius also gets the route of a hybrid A* search with
-    Reeds-Shepp paths (:func:`car_encoding`, with a budget of ``expansions`` cells).
+    Reeds-Shepp paths (:func:`car_encoding`, with a budget of ``expansions`` cells; a tight
+    route, below, ``tight_expansions``, default :data:`TIGHT_EXPANSIONS_FACTOR` times that).
 
     Forward only, unless ``allow_reverse``: then also backing out of the start, backing into the
     goal, both, and reversing all the way (a forklift leaving and entering bays). A cusp starts
@@ -519,7 +524,7 @@ def candidate_encodings(
     first = route_encoding(start, goal, v.radius, obstacles)
     lim = scenario.vehicle_limits(i)
     if not lim.allow_reverse:
-        car = _car_or_tight(v, lim, obstacles, expansions)
+        car = _car_or_tight(v, lim, obstacles, expansions, tight_expansions)
         return [first] if car is None else [first, car]
     r_turn = 1.0 / lim.curvature_max if lim.curvature_max else max(2.0 * v.radius, 0.5)
     turns = (0.5 * np.pi, -0.5 * np.pi, 0.0)
@@ -529,7 +534,7 @@ def candidate_encodings(
     ins = [_arc(goal, goal[2], r_turn * 1.05, -t) for t in turns]
     ins = [np.array([q[0], q[1], q[2]]) for q in ins]
     cands = [first]
-    car = _car_or_tight(v, lim, obstacles, expansions)
+    car = _car_or_tight(v, lim, obstacles, expansions, tight_expansions)
     if car is not None:
         cands.append(car)
     cands.append(_chain([start, goal], [-1], v.radius, obstacles))
@@ -539,7 +544,9 @@ def candidate_encodings(
     return cands
 
 
-def _car_or_tight(v: Any, lim: Any, obstacles: ObstacleField, expansions: int) -> VehicleEncoding | None:
+def _car_or_tight(
+    v: Any, lim: Any, obstacles: ObstacleField, expansions: int, tight_expansions: int | None
+) -> VehicleEncoding | None:
     """Vehicle ``v``'s car route, or its tight route (see :func:`candidate_encodings`)."""
     if lim.curvature_max is None:
         return None
@@ -552,7 +559,8 @@ def _car_or_tight(v: Any, lim: Any, obstacles: ObstacleField, expansions: int) -
             return car
     # The search shuffles out of a pocket, rarely into one: it starts at the tighter end.
     return car_encoding(
-        start, goal, v.radius, lim, obstacles, TIGHT_EXPANSIONS_FACTOR * expansions,
+        start, goal, v.radius, lim, obstacles,
+        TIGHT_EXPANSIONS_FACTOR * expansions if tight_expansions is None else tight_expansions,
         radius_factor=TIGHT_RADIUS_FACTOR, clearance=TIGHT_CLEARANCE,
         resolution=TIGHT_RESOLUTION,
         from_goal=bool(lim.allow_reverse) and room["goal"] < room["start"],
