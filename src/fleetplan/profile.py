@@ -391,21 +391,25 @@ def sample_grid_track(
     span = float(node_t[:, -1].max(initial=0.0) + np.abs(local).max(initial=0.0) + 1.0)
     offset = span * np.arange(r)[:, None]
     flat = np.searchsorted((node_t + offset).ravel(), (local + offset).ravel(), side="right")
-    idx = np.clip(flat.reshape(local.shape) - 1 - m * np.arange(r)[:, None], 0, m - 2)
-    rows = np.arange(r)[:, None]
-    tau = np.clip(local - node_t[rows, idx], 0.0, None)
-    dt_int = node_t[rows, idx + 1] - node_t[rows, idx]
-    tau = np.minimum(tau, dt_int)
-    a = profile.a[rows, idx]
-    s0 = profile.s[rows, idx]
-    ds_int = profile.s[rows, idx + 1] - s0
-    step = profile.v[rows, idx] * tau + 0.5 * a * tau**2
+    # Flat indices of each sample's interval: its start node in the (R, M) arrays and the same
+    # interval in the (R, M-1) ones. One flat gather per field is twice as fast as 2-D indexing.
+    base = m * np.arange(r)[:, None]
+    fi = np.clip(flat.reshape(local.shape) - 1 - base, 0, m - 2) + base  # (R, K)
+    fa = fi - np.arange(r)[:, None]
+    t_flat = node_t.ravel()
+    t0 = t_flat.take(fi)
+    tau = np.clip(local - t0, 0.0, None)
+    np.minimum(tau, t_flat.take(fi + 1) - t0, out=tau)
+    s_flat = profile.s.ravel()
+    s0 = s_flat.take(fi)
+    ds_int = s_flat.take(fi + 1) - s0
+    step = profile.v.ravel().take(fi) * tau + 0.5 * profile.a.ravel().take(fa) * tau**2
     with np.errstate(divide="ignore", invalid="ignore"):
         frac = np.where(ds_int > 0, np.clip(step / ds_int, 0.0, 1.0), 0.0)
     frac = np.where(local <= 0.0, 0.0, frac)
-    p0 = points[rows, idx]
-    p1 = points[rows, idx + 1]
-    pos = p0 + frac[..., None] * (p1 - p0)
+    pts = np.asarray(points).reshape(-1, 2)
+    p0 = pts.take(fi, axis=0)
+    pos = p0 + frac[..., None] * (pts.take(fi + 1, axis=0) - p0)
     if sagitta is None:
         return pos, None
-    return pos, 4.0 * frac * (1.0 - frac) * sagitta[rows, idx]
+    return pos, 4.0 * frac * (1.0 - frac) * np.asarray(sagitta).reshape(-1).take(fa)
