@@ -889,7 +889,7 @@ def _convert_clcbs(data: Mapping[str, Any], source: str, name: str | None) -> Ma
     except ImportError as exc:
         raise ScenarioError(source, f"CL-CBS support is unavailable ({exc})") from None
     try:
-        converted = convert_clcbs(data, name=name)
+        converted = convert_clcbs(data) if name is None else convert_clcbs(data, name=name)
     except ScenarioError:
         raise
     except Exception as exc:
