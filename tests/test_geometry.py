@@ -22,6 +22,7 @@ from fleetplan.geometry import (
     bezier_derivatives,
     control_points_from_poses,
     discretise,
+    peak_curvature,
     power_coefficients,
     signed_curvature,
 )
@@ -413,3 +414,20 @@ def test_bezier_path_validates_and_measures():
         BezierPath(cps, (1, 2))
     with pytest.raises(ValueError):
         BezierPath(np.zeros((2, 3, 2)), (1, 1))
+
+
+@pytest.mark.filterwarnings("error")
+def test_peak_curvature_closed_form_and_stationary_points() -> None:
+    """|K| = 1 - 4 (u - c)^2 on one interval, sampled at u = 0, 1/4, 1/2, 3/4, 1: the parabola
+    through three samples is exact, so the peak 1 is found also between samples (c = 0.4). A
+    stationary point of the curve (|K| = inf) makes its intervals' peaks inf, without a
+    floating-point warning."""
+    x_in = np.array([0.25, 0.5, 0.75])
+    for c in (0.5, 0.4, 0.6):
+        u = np.array([0.0, 1.0])
+        k_node = (1.0 - 4.0 * (u - c) ** 2)[None]  # (1, 2)
+        k_in = (1.0 - 4.0 * (x_in - c) ** 2)[None, None]  # (1, 1, 3)
+        np.testing.assert_allclose(peak_curvature(k_node, x_in, k_in), [[1.0]], rtol=1e-12)
+    k_node = np.array([[1.0, np.inf, 1.0]])
+    k_in = np.array([[[1.0, 2.0, np.inf], [np.inf, 2.0, 1.0]]])
+    assert np.all(np.isposinf(peak_curvature(k_node, x_in, k_in)))

@@ -218,19 +218,22 @@ def peak_curvature(k_node: FloatArray, x_in: FloatArray, k_in: FloatArray) -> Fl
     best = y[0]
     for yj in y[1:]:
         best = np.maximum(best, yj)
-    for j in range(1, x.size - 1):
-        xa, xb, xc = x[j - 1], x[j], x[j + 1]
-        ya, yb, yc = y[j - 1], y[j], y[j + 1]
-        # Newton form through the three points; about xb: y = yb + slope t + curv t^2.
-        s1 = (yb - ya) * (1.0 / (xb - xa))
-        s2 = (yc - yb) * (1.0 / (xc - xb))
-        curv = (s2 - s1) * (1.0 / (xc - xa))
-        slope = s1 + curv * (xb - xa)
-        # Only a local maximum with a concave parabola has a vertex above yb; elsewhere the
-        # guarded denominator makes the term vanish or the mask drops it.
-        top = yb - slope * slope / (4.0 * np.minimum(curv, -1e-200))
-        local = (yb >= ya) & (yb >= yc) & (curv < 0)
-        best = np.where(local, np.maximum(best, top), best)
+    # A sample at a stationary point of the curve has |K| = inf: its parabola is NaN, and
+    # ``curv < 0`` is False for NaN, so the mask drops it (``best`` already holds the inf).
+    with np.errstate(invalid="ignore"):
+        for j in range(1, x.size - 1):
+            xa, xb, xc = x[j - 1], x[j], x[j + 1]
+            ya, yb, yc = y[j - 1], y[j], y[j + 1]
+            # Newton form through the three points; about xb: y = yb + slope t + curv t^2.
+            s1 = (yb - ya) * (1.0 / (xb - xa))
+            s2 = (yc - yb) * (1.0 / (xc - xb))
+            curv = (s2 - s1) * (1.0 / (xc - xa))
+            slope = s1 + curv * (xb - xa)
+            # Only a local maximum with a concave parabola has a vertex above yb; elsewhere the
+            # guarded denominator makes the term vanish or the mask drops it.
+            top = yb - slope * slope / (4.0 * np.minimum(curv, -1e-200))
+            local = (yb >= ya) & (yb >= yc) & (curv < 0)
+            best = np.where(local, np.maximum(best, top), best)
     return best
 
 
