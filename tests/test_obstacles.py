@@ -325,6 +325,10 @@ def test_wall_across_the_workspace_is_reported() -> None:
 
 
 # -- boxed-in poses ------------------------------------------------------------------------------
+#: CL-CBS's car under the default conversion: 2 m/s, 1 m/s^2, a 3 m turning radius, reverse gear.
+CAR_LIMITS = {"v_max": 2, "a_t_max": 1, "a_r_max": 1, "curvature_max": 1 / 3, "allow_reverse": True}
+
+
 def test_free_travel_closed_forms() -> None:
     """A disc of radius 1 at the origin heading +x, a circle of radius 0.5 at (2.5, 0): straight
     ahead it touches after 1 m. With (almost) no steering that is all it has forward; reverse
@@ -346,7 +350,7 @@ def test_boxed_in_names_the_vehicle_and_pose() -> None:
     same car facing along the gap is not."""
     base = {
         "name": "boxed",
-        "limits": {"v_max": 2, "a_t_max": 1, "a_r_max": 1, "curvature_max": 1 / 3, "allow_reverse": True},
+        "limits": CAR_LIMITS,
         "obstacles": [{"center": [10.0, 12.7], "radius": 0.8}, {"center": [10.0, 7.3], "radius": 0.8}],
         "workspace": [0, 0, 30, 20],
     }
@@ -375,7 +379,7 @@ def test_shuffle_route_gets_a_boxed_in_car_out() -> None:
     gets it out; the verifier checks the plan, heading continuity at every cusp included."""
     doc = {
         "name": "pocket",
-        "limits": {"v_max": 2, "a_t_max": 1, "a_r_max": 1, "curvature_max": 1 / 3, "allow_reverse": True},
+        "limits": CAR_LIMITS,
         "obstacles": [{"center": [25.8, 25.36], "radius": 0.8}],
         "workspace": [0, 0, 30, 30],
         "vehicles": [{"id": "car", "start": [27.0, 28.0, 1.57], "goal": [20.0, 20.0, -1.57], "radius": 1.8}],
@@ -400,7 +404,7 @@ def test_tight_goal_gets_the_tight_route() -> None:
     route (searched from the goal) reaches it; the plan passes the verifier."""
     doc = {
         "name": "tight",
-        "limits": {"v_max": 2, "a_t_max": 1, "a_r_max": 1, "curvature_max": 1 / 3, "allow_reverse": True},
+        "limits": CAR_LIMITS,
         "obstacles": [{"center": [5.06, 7.49], "radius": 0.8}],
         "workspace": [0, 0, 30, 30],
         "vehicles": [{"id": "car", "start": [14.0, 21.0, 0.0], "goal": [2.0, 6.0, 0.0], "radius": 1.8}],
