@@ -18,7 +18,15 @@ from fleetplan.encoding import VehicleEncoding
 from fleetplan.generate import generate
 from fleetplan.obstacles import ObstacleField
 from fleetplan.planner import SearchContext, build_plan, plan, solo_optimum
-from fleetplan.prioritized import _reorder, mend, prioritized_search, priority_order
+from fleetplan.prioritized import (
+    _finish,
+    _reorder,
+    _repair,
+    _traffic,
+    mend,
+    prioritized_search,
+    priority_order,
+)
 from fleetplan.profile import sample_grid_track
 from fleetplan.scenario import Scenario
 from fleetplan.verify import verify
@@ -149,6 +157,45 @@ def test_mend_replans_only_the_named_vehicles_with_the_larger_margin() -> None:
     assert bool(fc.evaluate(np.concatenate(new)[None]).feasible[0])
     assert verify(sc, build_plan(ctx, new, 0.01)).ok
     assert mend(ctx, xs, []) is None
+
+
+def test_swap_lets_two_vehicles_parked_on_each_others_way_pass() -> None:
+    """Two vehicles in a corridor too narrow to pass a parked disc (centres keep within 2.5 m
+    of its axis, separation 3 m) but wide enough to pass each other moving, each goal on the
+    other's way: whichever is planned first parks where the second must pass, so no priority
+    order works. The repair's swap (:func:`fleetplan.prioritized._swap`) lets the failed one
+    pass first and re-plans the other to arrive after it; the pair is then feasible and
+    verified, and b departs late or drives slower to let a by."""
+    sc = Scenario.from_dict(
+        {
+            "name": "mutual",
+            "workspace": [0.0, -3.5, 24.0, 3.5],
+            "limits": {"v_max": 2.0, "a_t_max": 2.0, "a_r_max": 2.0},
+            "min_separation": 3.0,
+            "vehicles": [
+                {"id": "a", "start": [1.5, 0.0, 0.0], "goal": [15.0, 0.0, 0.0], "radius": 1.0},
+                {"id": "b", "start": [22.5, 0.0, np.pi], "goal": [9.0, 0.0, np.pi], "radius": 1.0},
+            ],
+        }
+    )
+    ctx = SearchContext.build(sc, 0)
+    solo_x, solo_time = solo_optimum(ctx)
+    delay_max = float(max(np.max(solo_time), 1.0))
+    ctx.encodings = [e.with_timing(True, delay_max) for e in ctx.encodings]
+    seeds = [np.concatenate([x, [0.0, 1.0]]) for x in solo_x]
+    # b planned first; a, against b parked at its goal, finds nothing feasible.
+    fixed = {1: seeds[1].copy()}
+    traffic = _traffic(ctx, [0], fixed, [], _finish(ctx, 1, fixed[1]))
+    x, cost = ctx.run_swarm(ctx.fleet_cost([0], traffic), "a", seeds[0][None], ctx.swarm)
+    assert cost >= 1e3
+    fixed[0] = x
+    assert _repair(ctx, fixed, [0], seeds, ctx.swarm, rescue=False) == []
+    assert ctx.stages["swapped"] == 1
+    xs = [fixed[0], fixed[1]]
+    assert bool(ctx.fleet_cost([0, 1]).evaluate(np.concatenate(xs)[None]).feasible[0])
+    assert fixed[1][-2] > 0.0 or fixed[1][-1] < 1.0
+    report = verify(sc, build_plan(ctx, xs, 0.01))
+    assert report.ok, report.summary()
 
 
 # -- priority order -------------------------------------------------------------------------------

@@ -12,7 +12,10 @@ the round starts again: up to ``QUICK_ORDERS`` quick rounds (quick rounds reuse 
 order's prefix that an earlier round already had), then up to
 ``RETRIES`` rounds in which a failing vehicle is also rescued (:func:`_rescue`: every route shape,
 routed around the parked vehicles); under a time limit, rescue rounds go on until it. The best
-round (fewest failures, then makespan) is kept.
+round (fewest failures, then makespan) is kept. After each round the failed vehicles are
+re-planned against the complete picture (:func:`_repair`); one that still fails is swapped with
+a vehicle in its way (:func:`_swap`): it passes first, and the other is re-planned to arrive
+after it. That resolves two vehicles parked on each other's way, which no order can.
 
 Before the rounds, :func:`roundabout` tries the fleet at once with every head-on vehicle's
 keep-right via-point moved right by one common offset (a swap then needs no waiting); when that
@@ -58,6 +61,9 @@ ROUNDABOUT_MAX = 24
 #: discs a route is found quickly or not at all, and a failed search at the full budget took 2.6 s
 #: (next to a parked disc many poses are tight, and a tight route's budget is 5 times larger).
 RESCUE_EXPANSIONS = 1500
+#: Vehicles in a failed vehicle's way that :func:`_swap` tries to let it pass (each try is two
+#: swarm runs).
+SWAP_TRIES = 2
 
 
 def priority_order(
@@ -113,9 +119,17 @@ def _finish(ctx: SearchContext, i: int, x: FloatArray) -> float:
 
 
 def _traffic(
-    ctx: SearchContext, free: list[int], fixed: dict[int, FloatArray], parked: list[int], horizon: float
+    ctx: SearchContext,
+    free: list[int],
+    fixed: dict[int, FloatArray],
+    parked: list[int],
+    horizon: float,
+    vanish: frozenset[int] = frozenset(),
 ) -> Traffic | None:
-    """Moving obstacles for ``free``: ``fixed`` (planned) vehicles and ``parked`` ones at start."""
+    """Moving obstacles for ``free``: ``fixed`` (planned) vehicles and ``parked`` ones at start.
+
+    The planned vehicles in ``vanish`` are out of the picture once they arrive (they are
+    about to be re-planned to arrive later, see :func:`_swap`)."""
     others = list(fixed) + parked
     if not others:
         return None
@@ -139,7 +153,9 @@ def _traffic(
     moving = [_trajectory(ctx, j, x, times) for j, x in fixed.items()]
     pos = [p for p, _ in moving]
     deviation = [e for _, e in moving]
-    until = [np.inf] * len(moving)
+    until = [
+        float(np.ceil(_finish(ctx, j, x) / dt)) if j in vanish else np.inf for j, x in fixed.items()
+    ]
     for j in parked:
         start = np.asarray(ctx.scenario.vehicles[j].start[:2], dtype=float)
         pos.append(np.broadcast_to(start, (times.size, 2)).copy())
@@ -418,20 +434,96 @@ def _repair(
             still.append(i)
             continue
         others = {j: x for j, x in fixed.items() if j != i}
-        horizon = max([_finish(ctx, j, x) for j, x in others.items()] + [0.0])
-        _allow_wait(ctx, i, horizon)
-        traffic = _traffic(ctx, [i], others, [], horizon)
-        fc = ctx.fleet_cost([i], traffic)
-        seed_rows = _seeds(seeds[i], ctx.encodings[i].delay_max, bigger.particles // 2)
-        rows = [r for r in (fixed[i][None], seed_rows) if r.shape[1] == fc.dim]
-        x, cost = ctx.run_swarm(fc, f"repair {ctx.specs[i].id}", np.vstack(rows), bigger)
+        x, cost, traffic = _replan(ctx, i, others, fixed[i], seeds[i], bigger, "repair")
         if cost >= 1e3 and rescue and not ctx.should_stop():
             x, cost = _rescue(ctx, i, others, [], traffic, bigger, (x, cost), seeds)
         fixed[i] = x
+        if cost >= 1e3 and traffic is not None and not ctx.should_stop():
+            in_way = _blockers(ctx, i, x, traffic, list(others))
+            in_way += [j for j in _goals_on_path(ctx, i, seeds[i], list(others)) if j not in in_way]
+            if any(_swap(ctx, fixed, i, b, seeds, bigger) for b in in_way[:SWAP_TRIES]):
+                cost = 0.0
         if cost >= 1e3:
             still.append(i)
     ctx.stages["repaired"] = ctx.stages.get("repaired", 0) + len(failures) - len(still)
     return still
+
+
+def _replan(
+    ctx: SearchContext,
+    i: int,
+    others: dict[int, FloatArray],
+    current: FloatArray,
+    seed: FloatArray,
+    settings: Any,
+    label: str,
+    vanish: frozenset[int] = frozenset(),
+) -> tuple[FloatArray, float, Traffic | None]:
+    """One swarm for vehicle i against all ``others`` (planned), free to wait until they have
+    all stopped, started from ``current`` and from ``seed`` leaving at a spread of delays.
+    Returns its best decision vector, cost and the traffic it was planned against."""
+    horizon = max([_finish(ctx, j, x) for j, x in others.items()] + [0.0])
+    _allow_wait(ctx, i, horizon)
+    traffic = _traffic(ctx, [i], others, [], horizon, vanish)
+    fc = ctx.fleet_cost([i], traffic)
+    seed_rows = _seeds(seed, ctx.encodings[i].delay_max, settings.particles // 2)
+    rows = [r for r in (current[None], seed_rows) if r.shape[1] == fc.dim]
+    x, cost = ctx.run_swarm(fc, f"{label} {ctx.specs[i].id}", np.vstack(rows), settings)
+    return x, cost, traffic
+
+
+def _goals_on_path(ctx: SearchContext, i: int, x: FloatArray, others: list[int]) -> list[int]:
+    """The vehicles of ``others`` whose goal discs vehicle i's path ``x`` runs through (closer
+    than separation plus the search's margin), in the order of ``others``.
+
+    A failed plan may show no close approach at all (it swerved out of the workspace, or into
+    an obstacle, to keep clear), so the blockers of its own path are found this way too.
+    """
+    pts = ctx.track(i, x)[0].points[0]  # (M, 2)
+    out = []
+    for j in others:
+        goal = np.asarray(ctx.scenario.vehicles[j].goal[:2], dtype=float)
+        reach = ctx.separation[i, j] + ctx.cost.margin
+        if float(np.min(np.linalg.norm(pts - goal, axis=1))) < reach:
+            out.append(j)
+    return out
+
+
+def _swap(
+    ctx: SearchContext,
+    fixed: dict[int, FloatArray],
+    i: int,
+    b: int,
+    seeds: list[FloatArray],
+    settings: Any,
+) -> bool:
+    """Let failed vehicle i pass ahead of vehicle b, then re-plan b to arrive after it.
+
+    In a dense fleet two vehicles often each park on the other's way: whichever is planned
+    first arrives, and the second finds its path blocked by that goal whatever order is tried.
+    Vehicle i is re-planned against everyone, with b as traffic only until b arrives (so i
+    avoids b on the way, but may pass b's goal after b would have arrived); then b is re-planned
+    against everyone including the new i, with time to wait (departure delay, speed scale) so
+    that it arrives after i has passed. Both are kept only if both plans are feasible; returns
+    whether they were (``fixed`` is updated in place).
+    """
+    others = {j: x for j, x in fixed.items() if j != i}
+    ahead = f"swap (past {ctx.specs[b].id})"
+    xi, cost, _ = _replan(ctx, i, others, fixed[i], seeds[i], settings, ahead, frozenset({b}))
+    if cost >= 1e3 or ctx.should_stop():
+        return False
+    others = {j: x for j, x in fixed.items() if j != b} | {i: xi}
+    saved = ctx.encodings[b]
+    # b's seeds are its own plan leaving at a spread of delays, up to when all others are done.
+    behind = f"swap (after {ctx.specs[i].id})"
+    xb, cost, _ = _replan(ctx, b, others, fixed[b], fixed[b], settings, behind)
+    if cost >= 1e3:
+        ctx.encodings[b] = saved
+        return False
+    fixed[i] = xi
+    fixed[b] = xb
+    ctx.stages["swapped"] = ctx.stages.get("swapped", 0) + 1
+    return True
 
 
 def _rescue(
