@@ -139,6 +139,27 @@ def test_tiny_time_limit_returns_a_plan_quickly(paper: Scenario) -> None:
         assert p.violations
 
 
+def test_time_limit_leaves_time_to_build_the_final_plan(paper: Scenario) -> None:
+    """With a time limit the search ends early by the build reserve (8e-6 s per vehicle and
+    result sample, for twice the longest time alone; at most a fifth of the limit), so that the
+    final plan is built and checked within the limit."""
+    from fleetplan.planner import BUILD_RESERVE_MAX, BUILD_SECONDS_PER_SAMPLE
+
+    sc = paper.with_planner(iterations=100_000)
+    limit, dt = 1.5, 0.001
+    p = plan(sc, seed=0, time_limit=limit, dt=dt)
+    longest = max(p.planner["lower_bounds"].values())
+    expected = min(BUILD_SECONDS_PER_SAMPLE * 3 * 2.0 * longest / dt, BUILD_RESERVE_MAX * limit)
+    assert p.planner["build_reserve_s"] == pytest.approx(expected)
+    assert 0.0 < p.planner["build_reserve_s"] < BUILD_RESERVE_MAX * limit
+    assert p.planner["stopped_early"] is True
+    assert p.planner["wall_time_s"] < limit + 1.0
+    assert p.feasible
+    report = verify(sc, p)
+    assert report.ok, report.summary()
+    assert "build_reserve_s" not in plan(paper, seed=0).planner
+
+
 # -- vectorised swarm evaluation -------------------------------------------------------------------
 def joint_cost(sc: Scenario, timing: bool = True) -> FleetCost:
     """The joint search's FleetCost, built as :func:`fleetplan.planner.plan` builds it."""

@@ -51,11 +51,20 @@ JOINT_MAX = 3
 MARGIN_RETRIES = 2
 CHORD_DEVIATION = 2.0e-3  # m, see search_step
 REPAIRABLE = ("separation", "obstacle", "workspace", "curvature")
+#: A final-check violation smaller than this (m, or relative curvature) is a miss of the fine
+#: profiles' timing off the search grid's, repaired with a larger search margin.
+SMALL_MISS = 0.25
 METHODS = ("auto", "joint", "prioritized")
 #: With a time limit, the solo stage aims to use at most this share of it (the rest is for
 #: the fleet); its swarms are shortened as needed (``effort`` of :func:`_successive_halving`).
 SOLO_SHARE = 0.3
 MIN_SOLO_EFFORT = 0.15
+#: With a time limit, the search ends early enough for the final plan to be built within it:
+#: fine profiles, sampling on the common grid and the final check took 8e-6 s per vehicle and
+#: result sample (50 vehicles, 6200 samples: 2.5 s), for a makespan guessed at 2 x the
+#: longest time alone; at most ``BUILD_RESERVE_MAX`` of the limit.
+BUILD_SECONDS_PER_SAMPLE = 8e-6
+BUILD_RESERVE_MAX = 0.2
 
 #: progress(stage, iteration, total, best_makespan, feasible)
 ProgressFn = Callable[[str, int, int, float, bool], None]
@@ -216,6 +225,11 @@ def plan(
     specs = ctx.specs
 
     solo_x, solo_time = solo_optimum(ctx)
+    if limit is not None:
+        samples = 2.0 * float(np.max(solo_time)) / dt
+        reserve = min(BUILD_SECONDS_PER_SAMPLE * n * samples, BUILD_RESERVE_MAX * limit)
+        ctx.deadline = deadline - reserve
+        ctx.stages["build_reserve_s"] = reserve
     from fleetplan.routing import boxed_in
 
     boxed = boxed_in(scenario, ctx.obstacles)
@@ -256,7 +270,7 @@ def plan(
         # The fine final profiles run a little off the search grid's timing; when that alone
         # brings a pair too close, search again from this plan asking for more room.
         # Small misses of separation, clearance or curvature_max come from the same source.
-        close = [v for v in result.violations if v.kind in REPAIRABLE and v.amount < 0.25]
+        close = [v for v in result.violations if v.kind in REPAIRABLE and v.amount < SMALL_MISS]
         if result.feasible or len(close) != len(result.violations) or ctx.should_stop():
             break
         if attempt == MARGIN_RETRIES:
@@ -544,6 +558,10 @@ def build_plan(ctx: SearchContext, xs: list[FloatArray], dt: float) -> Plan:
     result = assemble_plan(ctx, vehicle_plans(ctx, xs), dt)
     ctx.stages["final_timing"] = "fine"
     if result.feasible:
+        return result
+    # Out of time with vehicles the search found no feasible plan for: the search's timing
+    # cannot make the plan feasible either, and building it would overrun the time limit.
+    if ctx.should_stop() and ctx.stages.get("prioritized_failures", 0) > 0:
         return result
     alt = assemble_plan(ctx, vehicle_plans(ctx, xs, timing="search"), dt)
     if alt.feasible or _total_violation(alt) < _total_violation(result):
