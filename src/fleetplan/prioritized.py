@@ -440,7 +440,9 @@ def _repair(
         fixed[i] = x
         if cost >= 1e3 and traffic is not None and not ctx.should_stop():
             in_way = _blockers(ctx, i, x, traffic, list(others))
-            in_way += [j for j in _goals_on_path(ctx, i, seeds[i], list(others)) if j not in in_way]
+            # (its path alone: the seed, unless a cached round left it another route shape)
+            own = seeds[i] if seeds[i].shape[0] == ctx.encodings[i].dim else x
+            in_way += [j for j in _goals_on_path(ctx, i, own, list(others)) if j not in in_way]
             if any(_swap(ctx, fixed, i, b, seeds, bigger) for b in in_way[:SWAP_TRIES]):
                 cost = 0.0
         if cost >= 1e3:
@@ -651,7 +653,9 @@ def replan_latest(
             horizon = max([_finish(ctx, j, x) for j, x in others.items()] + [0.0])
             traffic = _traffic(ctx, [i], others, parked, horizon)
             fc = ctx.fleet_cost([i], traffic)
-            rows = np.vstack([new[i][None], _seeds(seeds[i], ctx.encodings[i].delay_max, settings.particles // 2)])
+            seed_rows = _seeds(seeds[i], ctx.encodings[i].delay_max, settings.particles // 2)
+            # (a round's rescue may have changed seeds[i]'s route shape since the best round)
+            rows = np.vstack([r for r in (new[i][None], seed_rows) if r.shape[1] == fc.dim])
             x, cost = ctx.run_swarm(fc, f"re-plan {ctx.specs[i].id}", rows, settings)
             if cost >= 1e3 or _finish(ctx, i, x) >= makespan - 1e-6:
                 ok = False
