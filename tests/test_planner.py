@@ -140,9 +140,9 @@ def test_tiny_time_limit_returns_a_plan_quickly(paper: Scenario) -> None:
 
 
 def test_time_limit_leaves_time_to_build_the_final_plan(paper: Scenario) -> None:
-    """With a time limit the search ends early by the build reserve (8e-6 s per vehicle and
-    result sample, for twice the longest time alone; at most a fifth of the limit), so that the
-    final plan is built and checked within the limit."""
+    """With a time limit the search ends early by the build reserve (BUILD_SECONDS_PER_SAMPLE
+    per vehicle and result sample, for twice the longest time alone; at most a fifth of the
+    limit), so that the final plan is built and checked within the limit."""
     from fleetplan.planner import BUILD_RESERVE_MAX, BUILD_SECONDS_PER_SAMPLE
 
     sc = paper.with_planner(iterations=100_000)

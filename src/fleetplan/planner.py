@@ -61,9 +61,10 @@ SOLO_SHARE = 0.3
 MIN_SOLO_EFFORT = 0.15
 #: With a time limit, the search ends early enough for the final plan to be built within it:
 #: fine profiles, sampling on the common grid and the final check took 8e-6 s per vehicle and
-#: result sample (50 vehicles, 6200 samples: 2.5 s), for a makespan guessed at 2 x the
-#: longest time alone; at most ``BUILD_RESERVE_MAX`` of the limit.
-BUILD_SECONDS_PER_SAMPLE = 8e-6
+#: result sample alone (50 vehicles, 6200 samples: 2.5 s), and up to twice that in a batch
+#: beside another worker; for a makespan guessed at 2 x the longest time alone, at most
+#: ``BUILD_RESERVE_MAX`` of the limit.
+BUILD_SECONDS_PER_SAMPLE = 1.6e-5
 BUILD_RESERVE_MAX = 0.2
 
 #: progress(stage, iteration, total, best_makespan, feasible)
