@@ -247,6 +247,7 @@ def prioritized_search(
     quick_left = QUICK_ORDERS
     previous: list[int] = []
     orders_seen: set[tuple[int, ...]] = set()
+    failed_before: set[int] = set()
     prefix_cache: dict[tuple[int, ...], tuple[FloatArray, float, Any, list[int] | None]] = {}
     # Under a time limit the rounds go on until it (the best round is kept whatever happens);
     # without one, at most QUICK_ORDERS + RETRIES rounds.
@@ -305,7 +306,11 @@ def prioritized_search(
                     failures.append(j)
                 break
         if failures and not ctx.should_stop():
-            failures = _repair(ctx, fixed, failures, seeds, settings, rescue=not quick)
+            # Swaps only for vehicles that failed in an earlier round too: most failures are
+            # solved by the next order, and a swap that fails costs two full swarms.
+            swap = {j for j in failures if j in failed_before}
+            failed_before.update(failures)
+            failures = _repair(ctx, fixed, failures, seeds, settings, rescue=not quick, swap=swap)
         if quick:
             quick_left = 0 if sorted(failures) == previous else quick_left - 1
             previous = sorted(failures)
@@ -419,13 +424,15 @@ def _repair(
     seeds: list[FloatArray],
     settings: Any,
     rescue: bool = True,
+    swap: set[int] | None = None,
 ) -> list[int]:
     """Re-plan only the failed vehicles, each against all the others, before a full retry.
 
     A vehicle fails against the ones planned before it; the ones planned after it have since
     avoided its (infeasible) trajectory, so against the complete picture a fresh search with
-    the larger swarm and (with ``rescue``) the other route shapes often succeeds. Returns the
-    vehicles still failing.
+    the larger swarm and (with ``rescue``) the other route shapes often succeeds. A vehicle of
+    ``swap`` (default: all) that still fails is swapped with one in its way (:func:`_swap`).
+    Returns the vehicles still failing.
     """
     still: list[int] = []
     bigger = replace(settings, particles=ctx.swarm.particles, iterations=ctx.swarm.iterations)
@@ -438,7 +445,8 @@ def _repair(
         if cost >= 1e3 and rescue and not ctx.should_stop():
             x, cost = _rescue(ctx, i, others, [], traffic, bigger, (x, cost), seeds)
         fixed[i] = x
-        if cost >= 1e3 and traffic is not None and not ctx.should_stop():
+        swappable = swap is None or i in swap
+        if cost >= 1e3 and traffic is not None and swappable and not ctx.should_stop():
             in_way = _blockers(ctx, i, x, traffic, list(others))
             # (its path alone: the seed, unless a cached round left it another route shape)
             own = seeds[i] if seeds[i].shape[0] == ctx.encodings[i].dim else x
