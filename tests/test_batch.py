@@ -4,6 +4,7 @@ timeouts, the --scheduler path, summaries and the CLI."""
 from __future__ import annotations
 
 import csv
+import logging
 import math
 import sys
 import time
@@ -220,7 +221,7 @@ def _digest(setting: str) -> str:
 
 # -- the --scheduler path: an existing cluster ----------------------------------------------------
 def test_resume_skips_done_rows_and_reruns_missing_ones(
-    suite: Path, tmp_path: Path, cluster: Any
+    suite: Path, tmp_path: Path, cluster: Any, caplog: pytest.LogCaptureFixture
 ) -> None:
     out = tmp_path / "r.csv"
     address = cluster.scheduler_address
@@ -228,7 +229,11 @@ def test_resume_skips_done_rows_and_reruns_missing_ones(
     # A first, partial run: one instance only (as if the batch had been killed early).
     first = run_batch([suite / "lanes1"], out, seeds=(0, 1), scheduler=address, progress=False)
     assert len(first) == 2
-    full = run_batch([suite], out, seeds=(0, 1), scheduler=address, progress=False)
+    assert not [r for r in caplog.records if r.levelno >= logging.WARNING]
+    with caplog.at_level(logging.WARNING, logger="fleetplan"):
+        full = run_batch([suite], out, seeds=(0, 1), scheduler=address, progress=False)
+    # Kept rows are said aloud: the key holds no time limit, so a user must not miss them.
+    assert any("2 of 6 tasks already in" in r.getMessage() for r in caplog.records)
     assert len(full) == 6 and len(set(keys(full))) == 6
     on_disk = read_rows(out)
     assert len(on_disk) == 6 and set(keys(on_disk)) == set(keys(full))

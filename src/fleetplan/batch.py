@@ -19,7 +19,8 @@ it with the seed and time limit, :func:`fleetplan.verify` the plan, and return o
 
 Rows are appended to a CSV as tasks finish (flushed row by row), so a killed batch loses at most
 the tasks then running; running the same batch again skips every (instance, seed, setting)
-already in the CSV, failed rows included (delete a row to run it again).
+already in the CSV, failed rows included, with a warning that says so (the key holds no time
+limit or code version; delete a row to run it again).
 
 Tasks run on a ``distributed.LocalCluster`` (one single-threaded worker process per core by
 default) or on an existing scheduler. Dask is an optional dependency (``fleetplan[dask]``),
@@ -440,8 +441,11 @@ def run_batch(
     done = _prepare_csv(out)
     todo = [t for t in tasks if t.key not in done]
     if len(todo) < len(tasks):
-        log.info(
-            "%d of %d tasks already in %s; running %d",
+        # A warning, not info: the key is (instance, seed, setting) only, so a run with another
+        # --time-limit or code version would otherwise reuse old rows without a word.
+        log.warning(
+            "%d of %d tasks already in %s are kept, not run again (delete their rows, or use "
+            "another --out, to run them again); running %d",
             len(tasks) - len(todo),
             len(tasks),
             out,
