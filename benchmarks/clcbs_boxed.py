@@ -45,7 +45,9 @@ def main() -> int:
                 boxed.append((path.name, found))
         print(f"{name}: {len(boxed)} of {len(files)} instances with a boxed-in car")
         for file, found in boxed:
-            where = ", ".join(f"{v} {pose} {m:.2f} m" for v, d in found.items() for pose, m in d.items())
+            where = ", ".join(
+                f"{v} {pose} {m:.2f} m" for v, d in found.items() for pose, m in d.items()
+            )
             print(f"    {file}: {where}")
     return 0
 

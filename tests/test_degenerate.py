@@ -216,7 +216,9 @@ def test_far_from_the_origin_plans_like_the_original(example: str, rel: float) -
     # of the latest vehicle's neighbours follows the swarm's amplified rounding): their sum is
     # compared, each one only where the plan is the same to the digit.
     total = sum(t.finish_time for t in a.vehicles)
-    assert sum(t.finish_time for t in b.vehicles) == pytest.approx(total, rel=rel if rel < 1e-6 else 2e-2)
+    assert sum(t.finish_time for t in b.vehicles) == pytest.approx(
+        total, rel=rel if rel < 1e-6 else 2e-2
+    )
     for ta, tb in zip(a.vehicles, b.vehicles, strict=True):
         if rel < 1e-6:  # the same plan, translated
             assert tb.finish_time == pytest.approx(ta.finish_time, rel=rel)

@@ -328,8 +328,11 @@ def test_a_parked_vehicle_leaves_the_picture_at_until() -> None:
         ((2.0, 10.0, 0.0), (14.0, 10.0, 0.0), False),
     ):
         traffic = Traffic(
-            np.broadcast_to(np.array([10.0, 10.0]), (k, 2))[None].copy(), np.array([0.0]),
-            np.array([[1.5]]), dt, until=np.array([50.0]),
+            np.broadcast_to(np.array([10.0, 10.0]), (k, 2))[None].copy(),
+            np.array([0.0]),
+            np.array([[1.5]]),
+            dt,
+            until=np.array([50.0]),
         )
         enc = VehicleEncoding.direct(np.array(start), np.array(goal))
         fc = FleetCost(

@@ -351,12 +351,22 @@ def test_boxed_in_names_the_vehicle_and_pose() -> None:
     base = {
         "name": "boxed",
         "limits": CAR_LIMITS,
-        "obstacles": [{"center": [10.0, 12.7], "radius": 0.8}, {"center": [10.0, 7.3], "radius": 0.8}],
+        "obstacles": [
+            {"center": [10.0, 12.7], "radius": 0.8},
+            {"center": [10.0, 7.3], "radius": 0.8},
+        ],
         "workspace": [0, 0, 30, 20],
     }
     boxed = {
         **base,
-        "vehicles": [{"id": "car", "start": [10.0, 10.0, np.pi / 2], "goal": [25.0, 10.0, 0.0], "radius": 1.8}],
+        "vehicles": [
+            {
+                "id": "car",
+                "start": [10.0, 10.0, np.pi / 2],
+                "goal": [25.0, 10.0, 0.0],
+                "radius": 1.8,
+            }
+        ],
     }
     sc = Scenario.from_dict(boxed)
     out = boxed_in(sc, ObstacleField.from_scenario(sc))
@@ -382,7 +392,9 @@ def test_shuffle_route_gets_a_boxed_in_car_out() -> None:
         "limits": CAR_LIMITS,
         "obstacles": [{"center": [25.8, 25.36], "radius": 0.8}],
         "workspace": [0, 0, 30, 30],
-        "vehicles": [{"id": "car", "start": [27.0, 28.0, 1.57], "goal": [20.0, 20.0, -1.57], "radius": 1.8}],
+        "vehicles": [
+            {"id": "car", "start": [27.0, 28.0, 1.57], "goal": [20.0, 20.0, -1.57], "radius": 1.8}
+        ],
     }
     sc = Scenario.from_dict(doc)
     field = ObstacleField.from_scenario(sc)
@@ -407,7 +419,9 @@ def test_tight_goal_gets_the_tight_route() -> None:
         "limits": CAR_LIMITS,
         "obstacles": [{"center": [5.06, 7.49], "radius": 0.8}],
         "workspace": [0, 0, 30, 30],
-        "vehicles": [{"id": "car", "start": [14.0, 21.0, 0.0], "goal": [2.0, 6.0, 0.0], "radius": 1.8}],
+        "vehicles": [
+            {"id": "car", "start": [14.0, 21.0, 0.0], "goal": [2.0, 6.0, 0.0], "radius": 1.8}
+        ],
     }
     sc = Scenario.from_dict(doc)
     field = ObstacleField.from_scenario(sc)

@@ -546,4 +546,6 @@ def test_search_grid_profile_keeps_the_limits_between_nodes(x, y, h0, h1, d1, d2
         kappa = np.where(np.abs(smp.v) > 1e-9, np.abs(smp.a_r) / np.maximum(smp.v**2, 1e-300), 0.0)
         assert np.max(np.abs(smp.v) * kappa) <= lim.yaw_rate_max * (1 + 1e-3)
     # The fine profile is the faster one: the search grid only raises ceilings.
-    assert prof.duration >= fleetplan.time_optimal_profile(BezierPath.single(cp), lim).duration * (1 - 1e-3)
+    assert prof.duration >= fleetplan.time_optimal_profile(BezierPath.single(cp), lim).duration * (
+        1 - 1e-3
+    )

@@ -1191,10 +1191,20 @@ def car_route(
 
     if from_goal:
         if not allow_reverse:
-            raise ValueError("from_goal: needs allow_reverse (a forward-only route is not reversible)")
+            raise ValueError(
+                "from_goal: needs allow_reverse (a forward-only route is not reversible)"
+            )
         back = car_route(
-            g, s, r, obstacles, vehicle_radius, allow_reverse=True, clearance=clearance,
-            resolution=res, max_expansions=max_expansions, reverse_penalty=reverse_penalty,
+            g,
+            s,
+            r,
+            obstacles,
+            vehicle_radius,
+            allow_reverse=True,
+            clearance=clearance,
+            resolution=res,
+            max_expansions=max_expansions,
+            reverse_penalty=reverse_penalty,
             switch_penalty=switch_penalty,
         )
         return None if back is None else back.reversed()

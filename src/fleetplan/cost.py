@@ -72,7 +72,9 @@ def search_nodes(nodes_per_piece: int, pieces: int) -> int:
     """
     if pieces <= 2:
         return int(nodes_per_piece)
-    return max(MIN_NODES_PER_PIECE, min(int(nodes_per_piece), int(np.ceil(2 * nodes_per_piece / pieces))))
+    return max(
+        MIN_NODES_PER_PIECE, min(int(nodes_per_piece), int(np.ceil(2 * nodes_per_piece / pieces)))
+    )
 
 
 @dataclass(frozen=True)
@@ -236,7 +238,14 @@ class FleetCost:
         self._a_bound = np.array([s.a_bound for s in specs])
         self._limits = np.array(
             [
-                [s.v_max, s.a_t_max, s.a_r_max, float(s.friction_ellipse), s.yaw_rate_max, s.curvature_max]
+                [
+                    s.v_max,
+                    s.a_t_max,
+                    s.a_r_max,
+                    float(s.friction_ellipse),
+                    s.yaw_rate_max,
+                    s.curvature_max,
+                ]
                 for s in specs
             ]
         ).reshape(-1, 6)
@@ -437,10 +446,12 @@ class FleetCost:
             band = margin + c_dev_max[:, None, None] + t_dev_max[None, :, None] + 1e-9  # (P, G, 1)
             reach = self.traffic.separation[i][None, :, None] + band
             gap_x = np.maximum(
-                c_win[:, None, :, 0] - t_win[None, :, :, 2], t_win[None, :, :, 0] - c_win[:, None, :, 2]
+                c_win[:, None, :, 0] - t_win[None, :, :, 2],
+                t_win[None, :, :, 0] - c_win[:, None, :, 2],
             )
             gap_y = np.maximum(
-                c_win[:, None, :, 1] - t_win[None, :, :, 3], t_win[None, :, :, 1] - c_win[:, None, :, 3]
+                c_win[:, None, :, 1] - t_win[None, :, :, 3],
+                t_win[None, :, :, 1] - c_win[:, None, :, 3],
             )
             near = (gap_x < reach) & (gap_y < reach) & present[None]  # (P, G, n_win)
             pi, gi, wi = np.nonzero(near)
@@ -449,7 +460,9 @@ class FleetCost:
             steps = wi[:, None] * w + np.arange(w + 1)[None, :]  # (T, w+1)
             rel = cand[pi[:, None], steps] - traffic[gi[:, None], steps]  # (T, w+1, 2)
             ints = steps[:, :-1]
-            dmin = interval_min_distance(rel) - c_dev[pi[:, None], ints] - t_dev[gi[:, None], ints]  # (T, w)
+            dmin = (
+                interval_min_distance(rel) - c_dev[pi[:, None], ints] - t_dev[gi[:, None], ints]
+            )  # (T, w)
             # A window that straddles ``until``: its later intervals are not checked.
             dmin[ints >= np.asarray(self.traffic.until)[gi][:, None]] = np.inf
             gap = dmin - self.traffic.separation[i][gi][:, None]

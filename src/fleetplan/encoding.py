@@ -131,14 +131,28 @@ class VehicleEncoding:
 
     def with_timing(self, timing: bool, delay_max: float) -> VehicleEncoding:
         return VehicleEncoding(
-            self.start, self.goal, self.via, self.via_half_width, self.directions, timing,
-            delay_max, self.min_scale, self.d_initial,
+            self.start,
+            self.goal,
+            self.via,
+            self.via_half_width,
+            self.directions,
+            timing,
+            delay_max,
+            self.min_scale,
+            self.d_initial,
         )
 
     def with_scale(self, min_scale: float) -> VehicleEncoding:
         return VehicleEncoding(
-            self.start, self.goal, self.via, self.via_half_width, self.directions, self.timing,
-            self.delay_max, min_scale, self.d_initial,
+            self.start,
+            self.goal,
+            self.via,
+            self.via_half_width,
+            self.directions,
+            self.timing,
+            self.delay_max,
+            min_scale,
+            self.d_initial,
         )
 
     def decode(self, x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:

@@ -29,7 +29,11 @@ def swap(n: int, *, radius_m: float | None = None, vehicle_radius: float = 0.25)
     vehicles = []
     for k in range(n):
         a = 2 * np.pi * k / n
-        start = [float(ring * np.cos(a)), float(ring * np.sin(a)), float(np.mod(a + 2 * np.pi, 2 * np.pi) - np.pi)]
+        start = [
+            float(ring * np.cos(a)),
+            float(ring * np.sin(a)),
+            float(np.mod(a + 2 * np.pi, 2 * np.pi) - np.pi),
+        ]
         goal = [-start[0], -start[1], start[2]]
         vehicles.append({"id": f"v{k}", "start": start, "goal": goal, "radius": vehicle_radius})
     m = float(ring + 1.0 + vehicle_radius)
@@ -52,10 +56,24 @@ def crossing(n: int, *, gap: float = 1.2, vehicle_radius: float = 0.25) -> dict[
     vehicles = []
     for k in range(east):
         y = (k - (east - 1) / 2) * gap
-        vehicles.append({"id": f"e{k}", "start": [-length / 2, y, 0.0], "goal": [length / 2, -y, 0.0], "radius": vehicle_radius})
+        vehicles.append(
+            {
+                "id": f"e{k}",
+                "start": [-length / 2, y, 0.0],
+                "goal": [length / 2, -y, 0.0],
+                "radius": vehicle_radius,
+            }
+        )
     for k in range(north):
         x = (k - (north - 1) / 2) * gap
-        vehicles.append({"id": f"n{k}", "start": [x, -length / 2, np.pi / 2], "goal": [-x, length / 2, np.pi / 2], "radius": vehicle_radius})
+        vehicles.append(
+            {
+                "id": f"n{k}",
+                "start": [x, -length / 2, np.pi / 2],
+                "goal": [-x, length / 2, np.pi / 2],
+                "radius": vehicle_radius,
+            }
+        )
     m = length / 2 + 1.0
     return {
         "name": f"crossing-{n}",
@@ -87,7 +105,14 @@ def random_scene(
     sep = 2 * vehicle_radius + 0.1
     obs = []
     for _ in range(obstacles):
-        obs.append({"circle": {"center": rng.uniform(0.15 * side, 0.85 * side, 2).tolist(), "radius": float(rng.uniform(0.3, 0.8))}})
+        obs.append(
+            {
+                "circle": {
+                    "center": rng.uniform(0.15 * side, 0.85 * side, 2).tolist(),
+                    "radius": float(rng.uniform(0.3, 0.8)),
+                }
+            }
+        )
 
     def free(p: np.ndarray, taken: list[np.ndarray]) -> bool:
         margin = vehicle_radius + 0.2
@@ -106,7 +131,11 @@ def random_scene(
         for _ in range(10000):
             s = rng.uniform(0, side, 2)
             g = rng.uniform(0, side, 2)
-            if np.hypot(*(g - s)) >= min(min_distance, 0.5 * side) and free(s, starts) and free(g, goals):
+            if (
+                np.hypot(*(g - s)) >= min(min_distance, 0.5 * side)
+                and free(s, starts)
+                and free(g, goals)
+            ):
                 break
         else:
             raise ValueError(f"density: could not place {n} vehicles at density {density}")
@@ -115,7 +144,14 @@ def random_scene(
         heading = float(np.arctan2(*(g - s)[::-1]))
         h0 = float(np.mod(heading + rng.normal(0, 0.6) + np.pi, 2 * np.pi) - np.pi)
         h1 = float(np.mod(heading + rng.normal(0, 0.6) + np.pi, 2 * np.pi) - np.pi)
-        vehicles.append({"id": f"r{k}", "start": [*s.tolist(), h0], "goal": [*g.tolist(), h1], "radius": vehicle_radius})
+        vehicles.append(
+            {
+                "id": f"r{k}",
+                "start": [*s.tolist(), h0],
+                "goal": [*g.tolist(), h1],
+                "radius": vehicle_radius,
+            }
+        )
     return {
         "name": f"random-{n}-s{seed}",
         "description": f"{n} random vehicles, density {density} 1/m^2, {obstacles} obstacles, seed {seed}",

@@ -47,7 +47,9 @@ def hull_distance(control_points: FloatArray, centers: FloatArray) -> FloatArray
     cp = control_points[..., None, :, :]  # (..., 1, 4, 2)
     c = centers
     # Shapes broadcast: centers (T, 1, 2) with control points (T, 4, 2) pair them row by row.
-    d = np.minimum.reduce([segment_point_distance(cp[..., i, :], cp[..., j, :], c) for i, j in _HULL_EDGES])
+    d = np.minimum.reduce(
+        [segment_point_distance(cp[..., i, :], cp[..., j, :], c) for i, j in _HULL_EDGES]
+    )
     inside = np.zeros(d.shape, dtype=bool)
     for i, j, k in _HULL_TRIANGLES:
         a, b, e = cp[..., i, :], cp[..., j, :], cp[..., k, :]
@@ -220,7 +222,10 @@ class ObstacleField:
             idx = piece[:, None] * (n - 1) + np.arange(n - 1)[None, :]  # (T, n-1) segments
             a = points[rows[:, None], idx]
             b = points[rows[:, None], idx + 1]
-            d = segment_point_distance(a, b, self.centers[circ][:, None, :]) - reach[rows, circ][:, None]
+            d = (
+                segment_point_distance(a, b, self.centers[circ][:, None, :])
+                - reach[rows, circ][:, None]
+            )
             flat = (rows[:, None] * (m - 1) + idx).ravel()
             best = np.full(r * (m - 1), np.inf)
             np.minimum.at(best, flat, d.ravel())

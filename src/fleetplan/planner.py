@@ -243,7 +243,10 @@ def plan(
             for name, m in where.items():
                 log.warning(
                     "%s's %s is boxed in: it can drive only %.2f m from it along any arc "
-                    "(only a route of short back-and-forth pieces can get it out)", vid, name, m
+                    "(only a route of short back-and-forth pieces can get it out)",
+                    vid,
+                    name,
+                    m,
                 )
     # Departure delays and speed scales: on unless switched off. Some conflicts cannot be solved
     # by path shape alone (a head-on swap has every control point on one line).
@@ -311,7 +314,9 @@ def plan(
     return replace(result, planner=info)
 
 
-def search_step(dt_check: float, specs: list[VehicleSpec], deviation: float = CHORD_DEVIATION) -> float:
+def search_step(
+    dt_check: float, specs: list[VehicleSpec], deviation: float = CHORD_DEVIATION
+) -> float:
     """Time step of the search's separation check (s): ``dt_check`` or coarser.
 
     Between two samples the check takes each vehicle along its chord and subtracts the bound
@@ -427,8 +432,12 @@ def _zoom_grid(
     cost = fc(grid).reshape(n, n)
     padded = np.pad(cost, 1, constant_values=np.inf)
     neighbours = np.min(
-        [padded[1 + di : n + 1 + di, 1 + dj : n + 1 + dj]
-         for di in (-1, 0, 1) for dj in (-1, 0, 1) if di or dj],
+        [
+            padded[1 + di : n + 1 + di, 1 + dj : n + 1 + dj]
+            for di in (-1, 0, 1)
+            for dj in (-1, 0, 1)
+            if di or dj
+        ],
         axis=0,
     )
     local = np.flatnonzero((cost <= neighbours).ravel())
@@ -436,7 +445,9 @@ def _zoom_grid(
     centres = grid[order]  # (S, 2)
     best = cost.ravel()[order]
     half = np.broadcast_to((hi - lo) / n, centres.shape).copy()
-    offsets = np.stack(np.meshgrid(np.linspace(-1, 1, 9), np.linspace(-1, 1, 9)), axis=-1).reshape(-1, 2)
+    offsets = np.stack(np.meshgrid(np.linspace(-1, 1, 9), np.linspace(-1, 1, 9)), axis=-1).reshape(
+        -1, 2
+    )
     for _ in range(rounds):
         pts = np.clip(centres[:, None, :] + offsets[None] * half[:, None, :], lo, hi)  # (S, 81, 2)
         c = fc(pts.reshape(-1, 2)).reshape(pts.shape[:2])
@@ -506,7 +517,9 @@ def vehicle_plans(
         cp, delay, scale = enc.decode(np.asarray(x)[None])
         path = BezierPath(cp[0], enc.directions)
         if timing == "search":
-            prof = search_grid_profile(path, limits, search_nodes(ctx.cost.nodes_per_piece, path.pieces))
+            prof = search_grid_profile(
+                path, limits, search_nodes(ctx.cost.nodes_per_piece, path.pieces)
+            )
         else:
             prof = time_optimal_profile(path, limits)
         out.append(VehiclePlan(path, prof, float(delay[0]), float(scale[0])))
@@ -673,7 +686,11 @@ def final_check(
         if clr.worst[0] < -1e-9 or hit_poly:
             k = int(clr.worst_node[0])
             code = int(clr.worst_obstacle[0])
-            where = "the workspace" if code == -1 else f"obstacles[{ctx.obstacles.scenario_index(code)}]"
+            where = (
+                "the workspace"
+                if code == -1
+                else f"obstacles[{ctx.obstacles.scenario_index(code)}]"
+            )
             kind = "workspace" if code == -1 else "obstacle"
             violations.append(
                 Violation(

@@ -286,7 +286,9 @@ def prioritized_search(
                 if first < 1e3:
                     x, cost = initial[0].copy(), first
                 else:
-                    x, cost = ctx.run_swarm(fc, f"vehicle {rank + 1}/{n} ({ids[i]})", initial, settings)
+                    x, cost = ctx.run_swarm(
+                        fc, f"vehicle {rank + 1}/{n} ({ids[i]})", initial, settings
+                    )
                 if cost >= 1e3 and not quick and not ctx.should_stop():
                     x, cost = _rescue(ctx, i, fixed, parked, traffic, settings, (x, cost), seeds)
                 blocked = None
@@ -393,8 +395,10 @@ def roundabout(ctx: SearchContext, solo_x: list[FloatArray]) -> list[FloatArray]
     # Each offset twice: with the shapes found alone, and with every piece's (d1, d2) at a third
     # of its chord, the same for all (a symmetric fleet then gets a symmetric plan).
     rows = np.concatenate(
-        [np.repeat(np.concatenate(solo_x)[None], offsets.size, axis=0),
-         np.repeat(fc.initial()[None], offsets.size, axis=0)]
+        [
+            np.repeat(np.concatenate(solo_x)[None], offsets.size, axis=0),
+            np.repeat(fc.initial()[None], offsets.size, axis=0),
+        ]
     )
     offsets = np.tile(offsets, 2)
     for i, heading in ring:
@@ -561,7 +565,9 @@ def _rescue(
 
     base = ctx.obstacles
     others = list(fixed) + parked
-    centers = [ctx.scenario.vehicles[j].goal[:2] for j in fixed] + [ctx.scenario.vehicles[j].start[:2] for j in parked]
+    centers = [ctx.scenario.vehicles[j].goal[:2] for j in fixed] + [
+        ctx.scenario.vehicles[j].start[:2] for j in parked
+    ]
     radii = [max(ctx.separation[i, j] - ctx.specs[i].radius, 1e-3) for j in others]
     # Only nearby parked discs matter to the route; far ones would only slow the router down.
     extended = ObstacleField(
@@ -575,13 +581,13 @@ def _rescue(
     enc0 = ctx.encodings[i]
     cands = [
         c.with_timing(True, enc0.delay_max)
-        for c in candidate_encodings(ctx.scenario, extended, i, RESCUE_EXPANSIONS, RESCUE_EXPANSIONS)
+        for c in candidate_encodings(
+            ctx.scenario, extended, i, RESCUE_EXPANSIONS, RESCUE_EXPANSIONS
+        )
     ]
     cost_settings = ctx.cost
     saved = ctx.encodings[i]
-    best_cost, best_x, best_enc = _successive_halving(
-        ctx, i, cands, cost_settings, traffic=traffic
-    )
+    best_cost, best_x, best_enc = _successive_halving(ctx, i, cands, cost_settings, traffic=traffic)
     if best_cost < current[1]:
         ctx.encodings[i] = best_enc
         # A new route shape: later rounds start vehicle i from it, leaving at once.

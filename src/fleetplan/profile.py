@@ -136,7 +136,9 @@ def forward_backward(
     m = s.shape[-1]
     # Work on 2-D (rows, nodes) so that a single path and a batch take the same code.
     s2, c2, k2 = (np.broadcast_to(x, (*batch, m)).reshape(-1, m) for x in (s, ceil2, kappa))
-    at, ar = (np.broadcast_to(np.asarray(x, dtype=float), batch).reshape(-1) for x in (a_t_max, a_r_max))
+    at, ar = (
+        np.broadcast_to(np.asarray(x, dtype=float), batch).reshape(-1) for x in (a_t_max, a_r_max)
+    )
     ell = np.broadcast_to(np.asarray(friction_ellipse, dtype=bool), batch).reshape(-1)
     length = s2[:, -1:]
     # Box limits: forward, then the backward pass is the forward pass on the reversed path.

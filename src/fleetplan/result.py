@@ -53,7 +53,9 @@ class Samples:
         return np.stack([self.x, self.y], axis=-1)
 
     def to_dict(self) -> dict[str, list[float]]:
-        return {name: np.asarray(getattr(self, name), dtype=float).tolist() for name in SAMPLE_FIELDS}
+        return {
+            name: np.asarray(getattr(self, name), dtype=float).tolist() for name in SAMPLE_FIELDS
+        }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Samples:

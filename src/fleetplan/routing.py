@@ -113,7 +113,9 @@ def head_on_vehicles(scenario: Any, encodings: list[VehicleEncoding], sep: Float
     return out
 
 
-def keep_right_encoding(enc: VehicleEncoding, offset: float, obstacles: ObstacleField) -> VehicleEncoding:
+def keep_right_encoding(
+    enc: VehicleEncoding, offset: float, obstacles: ObstacleField
+) -> VehicleEncoding:
     """Two pieces through the midpoint moved ``offset`` to the right of the travel direction."""
     a0, a1 = enc.start[:2], enc.goal[:2]
     chord = a1 - a0
@@ -196,10 +198,14 @@ class Router:
         self.radius = radius
         self.centers = obstacles.centers
         self.reach = obstacles.radii + radius
-        self.polys = [p.buffer(radius, quad_segs=16) if radius > 0 else p for p in obstacles.polygons]
+        self.polys = [
+            p.buffer(radius, quad_segs=16) if radius > 0 else p for p in obstacles.polygons
+        ]
         for poly in self.polys:
             shapely.prepare(poly)
-        corners = [p for p in _corners(obstacles, radius) if _inside_workspace(p, obstacles, radius)]
+        corners = [
+            p for p in _corners(obstacles, radius) if _inside_workspace(p, obstacles, radius)
+        ]
         pts = np.asarray(corners, dtype=float).reshape(-1, 2)
         pts = pts[~self.inside(pts)] if len(pts) else pts
         self.nodes = pts
@@ -348,7 +354,8 @@ def route_encoding(
     d_line = segment_point_distance(start[None, :2], goal[None, :2], obstacles.centers)  # (C,)
     circle_hits = [int(k) for k in np.flatnonzero(d_line < obstacles.radii + radius)]
     poly_hits = [
-        k for k, poly in enumerate(router.polys)
+        k
+        for k, poly in enumerate(router.polys)
         if shapely.intersects(shapely.LineString([start[:2], goal[:2]]), poly)
     ]
     if len(circle_hits) == 1 and not poly_hits:
@@ -358,7 +365,9 @@ def route_encoding(
         cands = [
             p
             for p in cands
-            if clear(start[:2], p) and clear(p, goal[:2]) and _inside_workspace(p, obstacles, radius)
+            if clear(start[:2], p)
+            and clear(p, goal[:2])
+            and _inside_workspace(p, obstacles, radius)
         ]
         if cands:
             lengths = [np.hypot(*(p - start[:2])) + np.hypot(*(goal[:2] - p)) for p in cands]
@@ -373,21 +382,27 @@ def route_encoding(
         d_in = points[k] - points[k - 1]
         d_out = points[k + 1] - points[k]
         u = d_in / max(np.hypot(*d_in), 1e-12) + d_out / max(np.hypot(*d_out), 1e-12)
-        heading = float(np.arctan2(u[1], u[0])) if np.hypot(*u) > 1e-9 else float(np.arctan2(d_out[1], d_out[0]))
+        heading = (
+            float(np.arctan2(u[1], u[0]))
+            if np.hypot(*u) > 1e-9
+            else float(np.arctan2(d_out[1], d_out[0]))
+        )
         poses.append([points[k][0], points[k][1], heading])
     via_arr = np.asarray(poses, dtype=float)
     chords = [np.hypot(*(points[k + 1] - points[k])) for k in range(len(points) - 1)]
-    half = np.array([[max(0.15 * min(chords[k], chords[k + 1]), 0.05)] * 2 + [0.6] for k in range(len(poses))])
-    return VehicleEncoding(
-        start, goal, via_arr, half, (1,) * (len(poses) + 1)
+    half = np.array(
+        [[max(0.15 * min(chords[k], chords[k + 1]), 0.05)] * 2 + [0.6] for k in range(len(poses))]
     )
+    return VehicleEncoding(start, goal, via_arr, half, (1,) * (len(poses) + 1))
 
 
 def _wrap(a: float) -> float:
     return float(np.mod(a + np.pi, 2.0 * np.pi) - np.pi)
 
 
-def _leg(a: FloatArray, b: FloatArray, radius: float, obstacles: ObstacleField, direction: int) -> VehicleEncoding:
+def _leg(
+    a: FloatArray, b: FloatArray, radius: float, obstacles: ObstacleField, direction: int
+) -> VehicleEncoding:
     """A forward route from pose a to pose b; for a reverse leg, the route of the mirrored motion."""
     if direction > 0:
         return route_encoding(a, b, radius, obstacles)
@@ -401,7 +416,9 @@ def _leg(a: FloatArray, b: FloatArray, radius: float, obstacles: ObstacleField, 
     return VehicleEncoding(a, b, via, enc.via_half_width, (-1,) * enc.pieces)
 
 
-def _chain(poses: list[FloatArray], directions: list[int], radius: float, obstacles: ObstacleField) -> VehicleEncoding:
+def _chain(
+    poses: list[FloatArray], directions: list[int], radius: float, obstacles: ObstacleField
+) -> VehicleEncoding:
     """Legs between consecutive poses (cusps where the direction flips), joined into one encoding."""
     via: list[FloatArray] = []
     half: list[FloatArray] = []
@@ -416,8 +433,11 @@ def _chain(poses: list[FloatArray], directions: list[int], radius: float, obstac
             span = float(np.hypot(*(poses[k + 1][:2] - poses[k][:2])))
             half.append(np.array([0.5 * span, 0.5 * span, 1.2]))
     return VehicleEncoding(
-        poses[0], poses[-1], np.asarray(via, dtype=float).reshape(-1, 3),
-        np.asarray(half, dtype=float).reshape(-1, 3), tuple(dirs),
+        poses[0],
+        poses[-1],
+        np.asarray(via, dtype=float).reshape(-1, 3),
+        np.asarray(half, dtype=float).reshape(-1, 3),
+        tuple(dirs),
     )
 
 
@@ -488,8 +508,12 @@ def car_encoding(
     half = np.column_stack([0.25 * near, 0.25 * near, 0.2 * np.minimum(near, 1.0)])
     half[:, :2] = np.clip(half[:, :2], 0.05, 1.0)
     return VehicleEncoding(
-        route.poses[0], route.poses[-1], route.poses[1:-1].copy(), half.reshape(-1, 3),
-        route.directions, d_initial=route.d.copy(),
+        route.poses[0],
+        route.poses[-1],
+        route.poses[1:-1].copy(),
+        half.reshape(-1, 3),
+        route.directions,
+        d_initial=route.d.copy(),
     )
 
 
@@ -540,7 +564,11 @@ def candidate_encodings(
     cands.append(_chain([start, goal], [-1], v.radius, obstacles))
     cands += [_chain([start, c, goal], [-1, 1], v.radius, obstacles) for c in outs]
     cands += [_chain([start, c, goal], [1, -1], v.radius, obstacles) for c in ins]
-    cands += [_chain([start, a, b, goal], [-1, 1, -1], v.radius, obstacles) for a in outs[:2] for b in ins[:2]]
+    cands += [
+        _chain([start, a, b, goal], [-1, 1, -1], v.radius, obstacles)
+        for a in outs[:2]
+        for b in ins[:2]
+    ]
     return cands
 
 
@@ -559,9 +587,14 @@ def _car_or_tight(
             return car
     # The search shuffles out of a pocket, rarely into one: it starts at the tighter end.
     return car_encoding(
-        start, goal, v.radius, lim, obstacles,
+        start,
+        goal,
+        v.radius,
+        lim,
+        obstacles,
         TIGHT_EXPANSIONS_FACTOR * expansions if tight_expansions is None else tight_expansions,
-        radius_factor=TIGHT_RADIUS_FACTOR, clearance=TIGHT_CLEARANCE,
+        radius_factor=TIGHT_RADIUS_FACTOR,
+        clearance=TIGHT_CLEARANCE,
         resolution=TIGHT_RESOLUTION,
         from_goal=bool(lim.allow_reverse) and room["goal"] < room["start"],
     )
@@ -619,8 +652,12 @@ def _free_ends(v: Any, lim: Any, obstacles: ObstacleField, reach: float) -> dict
             out[name] = reach
             continue
         out[name] = free_travel(
-            np.asarray(pose, dtype=float), v.radius, lim.curvature_max, obstacles,
-            bool(lim.allow_reverse), reach=reach,
+            np.asarray(pose, dtype=float),
+            v.radius,
+            lim.curvature_max,
+            obstacles,
+            bool(lim.allow_reverse),
+            reach=reach,
         )
     return out
 
@@ -633,7 +670,11 @@ def boxed_in(scenario: Any, obstacles: ObstacleField) -> dict[str, dict[str, flo
         lim = scenario.vehicle_limits(i)
         if lim.curvature_max is None:
             continue
-        found = {k: m for k, m in _free_ends(v, lim, obstacles, BOXED_TRAVEL_M).items() if m < BOXED_TRAVEL_M}
+        found = {
+            k: m
+            for k, m in _free_ends(v, lim, obstacles, BOXED_TRAVEL_M).items()
+            if m < BOXED_TRAVEL_M
+        }
         if found:
             out[v.id] = found
     return out

@@ -673,7 +673,9 @@ def _heading_checks(track: _Track, limits: Limits, kin: _Kinematics, tol: _Tol) 
     prev_ang = np.concatenate([ang[:1], ang[:-1]])
     next_ang = np.concatenate([ang[1:], ang[-1:]])
     motion_turn = np.abs(_wrap(next_ang - prev_ang))
-    cusp_near = (np.abs(_wrap(ang - prev_ang)) > np.pi / 2) | (np.abs(_wrap(next_ang - ang)) > np.pi / 2)
+    cusp_near = (np.abs(_wrap(ang - prev_ang)) > np.pi / 2) | (
+        np.abs(_wrap(next_ang - ang)) > np.pi / 2
+    )
     allowance = np.where(cusp_near | (kin.chord <= rest_eps), 0.0, motion_turn)
     out.append(
         _upper(
