@@ -159,13 +159,9 @@ def test_mend_replans_only_the_named_vehicles_with_the_larger_margin() -> None:
     assert mend(ctx, xs, []) is None
 
 
-def test_swap_lets_two_vehicles_parked_on_each_others_way_pass() -> None:
-    """Two vehicles in a corridor too narrow to pass a parked disc (centres keep within 2.5 m
-    of its axis, separation 3 m) but wide enough to pass each other moving, each goal on the
-    other's way: whichever is planned first parks where the second must pass, so no priority
-    order works. The repair's swap (:func:`fleetplan.prioritized._swap`) lets the failed one
-    pass first and re-plans the other to arrive after it; the pair is then feasible and
-    verified, and b departs late or drives slower to let a by."""
+def _corridor() -> tuple[Scenario, SearchContext, list[np.ndarray]]:
+    """Two vehicles in a corridor, each goal on the other's way (see the swap test below): the
+    scenario, a search context with timing, and each vehicle's solo path leaving at once."""
     sc = Scenario.from_dict(
         {
             "name": "mutual",
@@ -182,7 +178,17 @@ def test_swap_lets_two_vehicles_parked_on_each_others_way_pass() -> None:
     solo_x, solo_time = solo_optimum(ctx)
     delay_max = float(max(np.max(solo_time), 1.0))
     ctx.encodings = [e.with_timing(True, delay_max) for e in ctx.encodings]
-    seeds = [np.concatenate([x, [0.0, 1.0]]) for x in solo_x]
+    return sc, ctx, [np.concatenate([x, [0.0, 1.0]]) for x in solo_x]
+
+
+def test_swap_lets_two_vehicles_parked_on_each_others_way_pass() -> None:
+    """Two vehicles in a corridor too narrow to pass a parked disc (centres keep within 2.5 m
+    of its axis, separation 3 m) but wide enough to pass each other moving, each goal on the
+    other's way: whichever is planned first parks where the second must pass, so no priority
+    order works. The repair's swap (:func:`fleetplan.prioritized._swap`) lets the failed one
+    pass first and re-plans the other to arrive after it; the pair is then feasible and
+    verified, and b departs late or drives slower to let a by."""
+    sc, ctx, seeds = _corridor()
     # b planned first; a, against b parked at its goal, finds nothing feasible.
     fixed = {1: seeds[1].copy()}
     traffic = _traffic(ctx, [0], fixed, [], _finish(ctx, 1, fixed[1]))
@@ -196,6 +202,37 @@ def test_swap_lets_two_vehicles_parked_on_each_others_way_pass() -> None:
     assert fixed[1][-2] > 0.0 or fixed[1][-1] < 1.0
     report = verify(sc, build_plan(ctx, xs, 0.01))
     assert report.ok, report.summary()
+
+
+def test_a_swap_that_failed_is_not_tried_again_for_the_same_pair(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The repair keeps the pairs whose swap failed: the next round's repair of the same
+    vehicle skips them (the swap is forced to fail here; the corridor scenario above gives a
+    vehicle with one vehicle in its way)."""
+    from fleetplan import prioritized
+
+    _, ctx, seeds = _corridor()
+    tried: list[tuple[int, int]] = []
+
+    def failing_swap(ctx, fixed, i, b, seeds, settings):  # type: ignore[no-untyped-def]
+        tried.append((i, b))
+        return False
+
+    monkeypatch.setattr(prioritized, "_swap", failing_swap)
+    fixed = {1: seeds[1].copy()}
+    traffic = _traffic(ctx, [0], fixed, [], _finish(ctx, 1, fixed[1]))
+    x, cost = ctx.run_swarm(ctx.fleet_cost([0], traffic), "a", seeds[0][None], ctx.swarm)
+    assert cost >= 1e3
+    fixed[0] = x
+    failed: set[tuple[int, int]] = set()
+    assert _repair(ctx, fixed, [0], seeds, ctx.swarm, False, None, failed) == [0]
+    assert tried == [(0, 1)] and failed == {(0, 1)}
+    assert _repair(ctx, fixed, [0], seeds, ctx.swarm, False, None, failed) == [0]
+    assert tried == [(0, 1)]  # not again
+    # Without the record (the default), every repair tries it.
+    assert _repair(ctx, fixed, [0], seeds, ctx.swarm, rescue=False) == [0]
+    assert tried == [(0, 1), (0, 1)]
 
 
 # -- priority order -------------------------------------------------------------------------------

@@ -249,6 +249,7 @@ def prioritized_search(
     previous: list[int] = []
     orders_seen: set[tuple[int, ...]] = set()
     failed_before: set[int] = set()
+    failed_swaps: set[tuple[int, int]] = set()
     prefix_cache: dict[tuple[int, ...], tuple[FloatArray, float, Any, list[int] | None]] = {}
     # Under a time limit the rounds go on until it (the best round is kept whatever happens);
     # without one, at most QUICK_ORDERS + RETRIES rounds.
@@ -313,7 +314,7 @@ def prioritized_search(
             # solved by the next order, and a swap that fails costs two full swarms.
             swap = {j for j in failures if j in failed_before}
             failed_before.update(failures)
-            failures = _repair(ctx, fixed, failures, seeds, settings, rescue=not quick, swap=swap)
+            failures = _repair(ctx, fixed, failures, seeds, settings, not quick, swap, failed_swaps)
         if quick:
             quick_left = 0 if sorted(failures) == previous else quick_left - 1
             previous = sorted(failures)
@@ -430,14 +431,16 @@ def _repair(
     settings: Any,
     rescue: bool = True,
     swap: set[int] | None = None,
+    failed_swaps: set[tuple[int, int]] | None = None,
 ) -> list[int]:
     """Re-plan only the failed vehicles, each against all the others, before a full retry.
 
     A vehicle fails against the ones planned before it; the ones planned after it have since
     avoided its (infeasible) trajectory, so against the complete picture a fresh search with
     the larger swarm and (with ``rescue``) the other route shapes often succeeds. A vehicle of
-    ``swap`` (default: all) that still fails is swapped with one in its way (:func:`_swap`).
-    Returns the vehicles still failing.
+    ``swap`` (default: all) that still fails is swapped with one in its way (:func:`_swap`);
+    a pair (failed vehicle, vehicle in its way) in ``failed_swaps`` is not tried again, and one
+    that fails is added to it. Returns the vehicles still failing.
     """
     still: list[int] = []
     bigger = replace(settings, particles=ctx.swarm.particles, iterations=ctx.swarm.iterations)
@@ -456,8 +459,17 @@ def _repair(
             # (its path alone: the seed, unless a cached round left it another route shape)
             own = seeds[i] if seeds[i].shape[0] == ctx.encodings[i].dim else x
             in_way += [j for j in _goals_on_path(ctx, i, own, list(others)) if j not in in_way]
-            if any(_swap(ctx, fixed, i, b, seeds, bigger) for b in in_way[:SWAP_TRIES]):
-                cost = 0.0
+            # A pair whose swap failed in an earlier round is not tried again: the same few
+            # vehicles fail round after round (obstacle 20 ex0: 11 of 21 swaps were repeats),
+            # and a swap costs up to two full swarms.
+            for b in in_way[:SWAP_TRIES]:
+                if failed_swaps is not None and (i, b) in failed_swaps:
+                    continue
+                if _swap(ctx, fixed, i, b, seeds, bigger):
+                    cost = 0.0
+                    break
+                if failed_swaps is not None and not ctx.should_stop():
+                    failed_swaps.add((i, b))
         if cost >= 1e3:
             still.append(i)
     ctx.stages["repaired"] = ctx.stages.get("repaired", 0) + len(failures) - len(still)
