@@ -14,9 +14,9 @@ order's prefix that an earlier round already had), then up to
 routed around the parked vehicles); under a time limit, rescue rounds go on until it. The best
 round (fewest failures, then makespan) is kept. After each round the failed vehicles are
 re-planned against the complete picture (:func:`_repair`); one that still fails, and failed in
-an earlier round too, is swapped with a vehicle in its way (:func:`_swap`): it passes first,
-and the other is re-planned to arrive after it. That resolves two vehicles parked on each
-other's way, which no order can.
+an earlier round too, is swapped with a vehicle in its way (:func:`_swap`; a pair whose swap
+failed is not tried again): it passes first, and the other is re-planned to arrive after it.
+That resolves two vehicles parked on each other's way, which no order can.
 
 Before the rounds, :func:`roundabout` tries the fleet at once with every head-on vehicle's
 keep-right via-point moved right by one common offset (a swap then needs no waiting); when that
