@@ -226,9 +226,9 @@ def test_a_swap_that_failed_is_not_tried_again_for_the_same_pair(
     assert cost >= 1e3
     fixed[0] = x
     failed: set[tuple[int, int]] = set()
-    assert _repair(ctx, fixed, [0], seeds, ctx.swarm, False, None, failed) == [0]
+    assert _repair(ctx, fixed, [0], seeds, ctx.swarm, rescue=False, failed_swaps=failed) == [0]
     assert tried == [(0, 1)] and failed == {(0, 1)}
-    assert _repair(ctx, fixed, [0], seeds, ctx.swarm, False, None, failed) == [0]
+    assert _repair(ctx, fixed, [0], seeds, ctx.swarm, rescue=False, failed_swaps=failed) == [0]
     assert tried == [(0, 1)]  # not again
     # Without the record (the default), every repair tries it.
     assert _repair(ctx, fixed, [0], seeds, ctx.swarm, rescue=False) == [0]

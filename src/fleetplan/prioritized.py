@@ -314,7 +314,16 @@ def prioritized_search(
             # solved by the next order, and a swap that fails costs two full swarms.
             swap = {j for j in failures if j in failed_before}
             failed_before.update(failures)
-            failures = _repair(ctx, fixed, failures, seeds, settings, not quick, swap, failed_swaps)
+            failures = _repair(
+                ctx,
+                fixed,
+                failures,
+                seeds,
+                settings,
+                rescue=not quick,
+                swap=swap,
+                failed_swaps=failed_swaps,
+            )
         if quick:
             quick_left = 0 if sorted(failures) == previous else quick_left - 1
             previous = sorted(failures)
@@ -429,6 +438,7 @@ def _repair(
     failures: list[int],
     seeds: list[FloatArray],
     settings: Any,
+    *,
     rescue: bool = True,
     swap: set[int] | None = None,
     failed_swaps: set[tuple[int, int]] | None = None,
@@ -443,6 +453,7 @@ def _repair(
     that fails is added to it. Returns the vehicles still failing.
     """
     still: list[int] = []
+    failed_swaps = set() if failed_swaps is None else failed_swaps
     bigger = replace(settings, particles=ctx.swarm.particles, iterations=ctx.swarm.iterations)
     for i in failures:
         if ctx.should_stop():
@@ -462,13 +473,11 @@ def _repair(
             # A pair whose swap failed in an earlier round is not tried again: the same few
             # vehicles fail round after round (obstacle 20 ex0: 11 of 21 swaps were repeats),
             # and a swap costs up to two full swarms.
-            for b in in_way[:SWAP_TRIES]:
-                if failed_swaps is not None and (i, b) in failed_swaps:
-                    continue
+            for b in [b for b in in_way[:SWAP_TRIES] if (i, b) not in failed_swaps]:
                 if _swap(ctx, fixed, i, b, seeds, bigger):
                     cost = 0.0
                     break
-                if failed_swaps is not None and not ctx.should_stop():
+                if not ctx.should_stop():
                     failed_swaps.add((i, b))
         if cost >= 1e3:
             still.append(i)
