@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from fleetplan import kernels
 from fleetplan.encoding import VehicleEncoding
 from fleetplan.geometry import discretise
 from fleetplan.obstacles import ObstacleField
@@ -58,6 +59,9 @@ MIN_REGULARITY = 0.05
 #: and searches again if the final check still finds a pair too close.
 SEARCH_MARGIN = 1.0e-2
 
+
+#: Windows by which the planned vehicles' cached samples grow (see FleetCost._against_traffic).
+TRAFFIC_BLOCK = 64
 
 #: Fewest grid nodes per piece a path of many pieces gets in the search (see search_nodes).
 MIN_NODES_PER_PIECE = 16
@@ -234,7 +238,7 @@ class FleetCost:
         self.slices = [slice(int(b - e.dim), int(b)) for b, e in zip(ends, encodings)]
         self.dim = int(ends[-1]) if len(ends) else 0
         self.evaluations = 0
-        self._traffic_cache: dict[int, tuple[FloatArray, ...]] = {}
+        self._traffic_cache: tuple[FloatArray, ...] | None = None  # see _against_traffic
         self._a_bound = np.array([s.a_bound for s in specs])
         self._limits = np.array(
             [
@@ -416,21 +420,32 @@ class FleetCost:
         w = self.settings.window
         n_win = int(np.ceil((k - 1) / w))
         pad = n_win * w + 1 - k
+        need = n_win * w + 1
         # The planned vehicles do not move between swarm iterations: their padded samples, the
-        # deviation bound of every sample interval and the window boxes are computed once per
-        # horizon length.
-        cached = self._traffic_cache.get(k)
-        if cached is None:
-            traffic = self.traffic.padded(n_win * w + 1)  # (G, K', 2)
-            e = self.traffic.padded_deviation(n_win * w + 1)  # (G, K')
+        # deviation bound of every sample interval and the window boxes are computed once, for
+        # a horizon rounded up (the swarm's horizon changes with every batch), and each batch
+        # uses their first ``need`` samples. Past its last sample a planned vehicle holds still,
+        # so a window's box does not depend on how far the padding goes.
+        cached = self._traffic_cache
+        if cached is None or cached[0].shape[1] < need:
+            cap = int(np.ceil(n_win / TRAFFIC_BLOCK)) * TRAFFIC_BLOCK * w + 1
+            traffic = self.traffic.padded(cap)  # (G, cap, 2)
+            e = self.traffic.padded_deviation(cap)  # (G, cap)
             t_dev = self.traffic.a_bound[:, None] * dt * dt / 8.0 + np.maximum(e[:, :-1], e[:, 1:])
+            n_cap = (cap - 1) // w
             # Windows that start at or after a vehicle's ``until`` have nothing to check.
-            present = (np.arange(n_win) * w)[None, :] < np.asarray(self.traffic.until)[:, None]
-            cached = (traffic, t_dev, _window_boxes(traffic, w, n_win), present)
-            self._traffic_cache.clear()
-            self._traffic_cache[k] = cached
-        traffic, t_dev, t_win, present = cached  # (G, K', 2), (G, K'-1), (G, n_win, 4), (G, n_win)
-        t_dev_max = t_dev.max(axis=1, initial=0.0)
+            present = (np.arange(n_cap) * w)[None, :] < np.asarray(self.traffic.until)[:, None]
+            # Running maximum of the deviation bound: the largest over any first ``need``.
+            t_dev_run = np.maximum.accumulate(t_dev, axis=1)
+            cached = (traffic, t_dev, _window_boxes(traffic, w, n_cap), present, t_dev_run)
+            self._traffic_cache = cached
+        traffic, t_dev, t_win, present, t_dev_run = cached
+        t_dev_max = t_dev_run[:, need - 2]
+        fast = kernels.compiled()
+        if fast is None:  # the numpy code below takes whole arrays: cut them to this horizon
+            traffic, t_dev = traffic[:, :need], t_dev[:, : need - 1]
+            t_win, present = t_win[:, :n_win], present[:, :n_win]
+        until = np.asarray(self.traffic.until, dtype=float)
         for i, cand in enumerate(pos):
             c_dev = dev[i]  # (P, K-1)
             if pad:
@@ -438,12 +453,32 @@ class FleetCost:
                 # Held at the goal (a node of the path): only the time-chord term remains.
                 hold = np.full((c_dev.shape[0], pad), self._a_bound[i] * dt * dt / 8.0)
                 c_dev = np.concatenate([c_dev, hold], axis=1)
-            c_win = _window_boxes(cand, w, n_win)  # (P, n_win, 4)
             margin = self.settings.margin
             # The exact test subtracts both deviation bounds, so the boxes must be compared with
             # them added, or windows in that band would be skipped.
             c_dev_max = c_dev.max(axis=1)
             band = margin + c_dev_max[:, None, None] + t_dev_max[None, :, None] + 1e-9  # (P, G, 1)
+            if fast is not None:
+                fast.traffic_intervals(
+                    np.ascontiguousarray(cand),
+                    np.ascontiguousarray(c_dev),
+                    traffic,
+                    t_dev,
+                    t_win,
+                    present,
+                    until,
+                    np.ascontiguousarray(self.traffic.separation[i], dtype=float),
+                    band[:, :, 0],
+                    margin,
+                    w,
+                    n_win,
+                    dt,
+                    closest,
+                    min_dist,
+                    violation,
+                )
+                continue
+            c_win = _window_boxes(cand, w, n_win)  # (P, n_win, 4)
             reach = self.traffic.separation[i][None, :, None] + band
             gap_x = np.maximum(
                 c_win[:, None, :, 0] - t_win[None, :, :, 2],

@@ -12,10 +12,12 @@ arc-length grid that the velocity profile (:mod:`fleetplan.profile`) integrates 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from fleetplan import kernels
 
 FloatArray = NDArray[np.float64]
 
@@ -336,6 +338,11 @@ def discretise(
     x_in = np.concatenate([_GL_X, x_extra])
     order = np.argsort(x_in, kind="stable")
     u_in = (u_nodes[:-1, None] + h[:, None] * x_in[None, :]).ravel()
+    fast = kernels.compiled()
+    if fast is not None:
+        return _discretise_compiled(
+            fast, cp, u_nodes, x_in, order, dirs, conservative=conservative, yaw=yaw
+        )
     # One evaluation at the nodes and all interior samples together.
     u_all = np.concatenate([u_nodes, u_in])
     p_all, d1_all, d2_all = bezier_derivatives(cp, u_all)  # (*B, P, n + S(n-1), 2)
@@ -375,14 +382,7 @@ def discretise(
     s = np.zeros((*batch, m))
     s[..., 1:] = np.cumsum(ds.reshape(*batch, n_pieces * (n - 1)), axis=-1)
 
-    stop = np.zeros(m, dtype=bool)
-    stop[0] = stop[-1] = True
-    flips = np.flatnonzero(dirs[1:] != dirs[:-1])
-    stop[joins[flips]] = True
-
-    piece = np.repeat(np.arange(n_pieces), n - 1)
-    u0 = np.tile(u_nodes[:-1], n_pieces)
-    u1 = np.tile(u_nodes[1:], n_pieces)
+    stop, piece, u0, u1 = _grid_layout(u_nodes, dirs)
     kappa_max = k_int.max(axis=(-1, -2))
     legs = np.linalg.norm(np.diff(cp, axis=-2), axis=-1).sum(axis=-1)  # (*B, P)
     speed_nodes = sp_node.min(axis=-1)  # (*B, P)
@@ -393,6 +393,69 @@ def discretise(
     regularity = np.where((dots < 0).any(axis=-1), 0.0, regularity).min(axis=-1)
     sag_flat = sag.reshape(*batch, n_pieces * (n - 1))
     return PathGrid(s, points, kappa, kappa_max, stop, piece, u0, u1, regularity, sag_flat)
+
+
+def _grid_layout(
+    u_nodes: FloatArray, dirs: FloatArray
+) -> tuple[NDArray[np.bool_], NDArray[np.intp], FloatArray, FloatArray]:
+    """The batch-independent fields of a grid: ``stop`` ``(M,)``, ``piece``, ``u0``, ``u1``
+    ``(M-1,)`` for pieces of ``u_nodes`` ``(n,)`` each, driven in directions ``dirs`` ``(P,)``."""
+    n, n_pieces = u_nodes.size, dirs.size
+    m = n_pieces * (n - 1) + 1
+    stop = np.zeros(m, dtype=bool)
+    stop[0] = stop[-1] = True
+    flips = np.flatnonzero(dirs[1:] != dirs[:-1])
+    stop[(flips + 1) * (n - 1)] = True
+    piece = np.repeat(np.arange(n_pieces), n - 1)
+    return stop, piece, np.tile(u_nodes[:-1], n_pieces), np.tile(u_nodes[1:], n_pieces)
+
+
+def _discretise_compiled(
+    fast: Any,
+    cp: FloatArray,
+    u_nodes: FloatArray,
+    x_in: FloatArray,
+    order: NDArray[np.intp],
+    dirs: FloatArray,
+    *,
+    conservative: bool,
+    yaw: bool,
+) -> PathGrid:
+    """:func:`discretise` by the compiled kernel (:func:`fleetplan.kernels.discretise_pieces`)."""
+    batch, n_pieces, n = cp.shape[:-3], cp.shape[-3], u_nodes.size
+    rows = int(np.prod(batch))
+    m = n_pieces * (n - 1) + 1
+    kappa, s = np.empty((rows, m)), np.empty((rows, m))
+    points, sag = np.empty((rows, m, 2)), np.empty((rows, m - 1))
+    kappa_max, regularity = np.empty(rows), np.empty(rows)
+    fast.discretise_pieces(
+        np.ascontiguousarray(cp.reshape(rows, n_pieces, 4, 2)),
+        u_nodes,
+        np.ascontiguousarray(x_in[order]),
+        np.argsort(order)[:3],  # where the Gauss-Legendre points went in the sorted samples
+        _GL_W,
+        bool(conservative),
+        bool(yaw),
+        kappa,
+        points,
+        s,
+        sag,
+        kappa_max,
+        regularity,
+    )
+    stop, piece, u0, u1 = _grid_layout(u_nodes, dirs)
+    return PathGrid(
+        s.reshape(*batch, m),
+        points.reshape(*batch, m, 2),
+        kappa.reshape(*batch, m),
+        kappa_max.reshape(batch),
+        stop,
+        piece,
+        u0,
+        u1,
+        regularity.reshape(batch),
+        sag.reshape(*batch, m - 1),
+    )
 
 
 @dataclass(frozen=True)

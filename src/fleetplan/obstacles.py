@@ -14,6 +14,8 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
+from fleetplan import kernels
+
 FloatArray = NDArray[np.float64]
 
 
@@ -198,6 +200,22 @@ class ObstacleField:
         """
         r, m, _ = points.shape
         reach = self.radii[None, :] + radius[:, None]  # (R, C)
+        fast = kernels.compiled()
+        if fast is not None:
+            seg = np.full((r, m - 1), np.inf)
+            seg_which = np.zeros((r, m - 1), dtype=np.intp)
+            with_cp = control_points is not None
+            cp = control_points if with_cp else np.zeros((r, 1, 4, 2))
+            fast.circle_segments(
+                np.ascontiguousarray(points, dtype=float),
+                reach,
+                np.ascontiguousarray(self.centers, dtype=float),
+                np.ascontiguousarray(cp, dtype=float),
+                with_cp,
+                seg,
+                seg_which,
+            )
+            return seg, seg_which
         if control_points is None:
             a = points[:, :-1, None, :]
             b = points[:, 1:, None, :]

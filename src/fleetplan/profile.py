@@ -23,11 +23,12 @@ Sampling is exact for that profile: within interval i, s(t) = s_i + v_i t + a_i 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fleetplan import kernels
 from fleetplan.geometry import BezierPath, CubicBezier, FloatArray, PathGrid
 
 #: Default grid spacing for a single final profile (m). Fine enough that the curvature varies
@@ -166,6 +167,11 @@ def grid_profile(
     curvature_max: ArrayLike = np.inf,
 ) -> GridProfile:
     """Minimum-time profiles for a batch of path grids (batch ``B``); limits broadcast to ``B``."""
+    fast = kernels.compiled()
+    if fast is not None and not np.any(friction_ellipse):
+        return _grid_profile_compiled(
+            fast, grid, v_max, a_t_max, a_r_max, yaw_rate_max, curvature_max
+        )
     ceil2 = speed_ceiling_squared(grid.kappa, v_max, a_r_max, yaw_rate_max)
     ceil2 = np.where(grid.stop, 0.0, ceil2)
     v2 = forward_backward(grid.s, ceil2, grid.kappa, a_t_max, a_r_max, friction_ellipse)
@@ -180,6 +186,39 @@ def grid_profile(
     t[..., 1:] = np.cumsum(dt, axis=-1)
     curvature_ok = grid.kappa_max <= np.asarray(curvature_max, dtype=float)
     return GridProfile(grid.s, v, t, a, t[..., -1], curvature_ok)
+
+
+def _grid_profile_compiled(
+    fast: Any,
+    grid: PathGrid,
+    v_max: ArrayLike,
+    a_t_max: ArrayLike,
+    a_r_max: ArrayLike,
+    yaw_rate_max: ArrayLike,
+    curvature_max: ArrayLike,
+) -> GridProfile:
+    """:func:`grid_profile` (no friction ellipse) by :func:`fleetplan.kernels.profile_box`."""
+    batch, m = grid.s.shape[:-1], grid.s.shape[-1]
+    rows = int(np.prod(batch))
+    lim = [
+        np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), batch).reshape(rows))
+        for x in (v_max, a_t_max, a_r_max, yaw_rate_max)
+    ]
+    v, t, a = np.empty((rows, m)), np.empty((rows, m)), np.empty((rows, m - 1))
+    fast.profile_box(
+        np.ascontiguousarray(grid.s, dtype=float).reshape(rows, m),
+        np.ascontiguousarray(grid.kappa, dtype=float).reshape(rows, m),
+        np.ascontiguousarray(grid.stop),
+        *lim,
+        v,
+        t,
+        a,
+    )
+    curvature_ok = grid.kappa_max <= np.asarray(curvature_max, dtype=float)
+    t = t.reshape(*batch, m)
+    return GridProfile(
+        grid.s, v.reshape(*batch, m), t, a.reshape(*batch, m - 1), t[..., -1], curvature_ok
+    )
 
 
 @dataclass(frozen=True)
@@ -389,6 +428,21 @@ def sample_grid_track(
     scale = np.broadcast_to(np.asarray(scale, dtype=float), (r,))
     local = scale[:, None] * (np.asarray(times, dtype=float)[None, :] - delay[:, None])  # (R, K)
     node_t = np.where(np.isfinite(profile.t), profile.t, 1e12)
+    fast = kernels.compiled()
+    if fast is not None:
+        pos = np.empty((r, local.shape[1], 2))
+        dev = np.empty(local.shape)
+        sag = np.zeros((r, m - 1)) if sagitta is None else np.asarray(sagitta, dtype=float)
+        fast.sample_track(
+            node_t,
+            *(np.ascontiguousarray(x, dtype=float) for x in (profile.s, profile.v, profile.a)),
+            np.ascontiguousarray(points, dtype=float),
+            np.ascontiguousarray(sag.reshape(r, m - 1)),
+            local,
+            pos,
+            dev,
+        )
+        return pos, (None if sagitta is None else dev)
     # One searchsorted for all rows: shift row r by r * span so the rows stay sorted end to end.
     span = float(node_t[:, -1].max(initial=0.0) + np.abs(local).max(initial=0.0) + 1.0)
     offset = span * np.arange(r)[:, None]
@@ -414,4 +468,5 @@ def sample_grid_track(
     pos = p0 + frac[..., None] * (pts.take(fi + 1, axis=0) - p0)
     if sagitta is None:
         return pos, None
-    return pos, 4.0 * frac * (1.0 - frac) * np.asarray(sagitta).reshape(-1).take(fa)
+    with np.errstate(invalid="ignore"):  # 0 x inf at a piece that stops (rejected elsewhere)
+        return pos, 4.0 * frac * (1.0 - frac) * np.asarray(sagitta).reshape(-1).take(fa)
