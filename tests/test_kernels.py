@@ -188,3 +188,17 @@ def test_cost_against_traffic_agrees(monkeypatch: pytest.MonkeyPatch, seed: int)
         assert_same(ev, ref)
         closest.append(ref.closest)
     assert np.any(np.concatenate(closest) < 0.0) and np.any(np.concatenate(closest) > 0.0)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 60))
+def test_router_segments_agree(seed: int, n: int) -> None:
+    """The visibility graph's segment test against grown circles, some segments blocked."""
+    from fleetplan.routing import Router
+
+    rng = np.random.default_rng(seed)
+    field = ObstacleField(rng.uniform(0.0, 20.0, (8, 2)), rng.uniform(0.5, 2.0, 8))
+    router = Router(field, 0.5)
+    a, b = rng.uniform(0.0, 20.0, (n, 2)), rng.uniform(0.0, 20.0, (n, 2))
+    fast, slow = both(lambda: router.segments_free(a, b))
+    assert_same(fast, slow)

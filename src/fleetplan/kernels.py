@@ -42,6 +42,7 @@ _KERNELS = (
     "sample_track",
     "discretise_pieces",
     "profile_box",
+    "segments_clear",
 )
 
 
@@ -555,3 +556,18 @@ def profile_box(
                 dt = 0.0
                 a[r, i] = 0.0
             t[r, i + 1] = t[r, i] + dt
+
+
+def segments_clear(
+    a: FloatArray, b: FloatArray, centers: FloatArray, allowed: FloatArray, free: NDArray[np.bool_]
+) -> None:
+    """Which segments a-b ``(E, 2)`` keep at least ``allowed`` ``(C,)`` from every centre
+    ``(C, 2)``: fills ``free`` ``(E,)`` (routing.Router.segments_free, circles part)."""
+    for e in range(a.shape[0]):
+        ok = True
+        for c in range(centers.shape[0]):
+            d = _segment_distance(a[e, 0], a[e, 1], b[e, 0], b[e, 1], centers[c, 0], centers[c, 1])
+            if not d >= allowed[c]:
+                ok = False
+                break
+        free[e] = ok

@@ -34,6 +34,7 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
+from fleetplan import kernels
 from fleetplan.encoding import VehicleEncoding
 from fleetplan.obstacles import ObstacleField, segment_point_distance
 
@@ -184,6 +185,10 @@ def _corners(obstacles: ObstacleField, radius: float) -> list[FloatArray]:
     return pts
 
 
+#: Segment-centre distances computed at once in Router.segments_free.
+SEGMENT_BLOCK = 1 << 18
+
+
 class Router:
     """Visibility graph over the corners of the obstacles grown for one vehicle radius.
 
@@ -232,9 +237,24 @@ class Router:
         """Which segments a-b ``(E, 2)`` miss every grown obstacle (eqs. 18-19, vectorised)."""
         free = np.ones(len(a), dtype=bool)
         if len(self.reach):
-            for k in range(len(self.reach)):  # one centre at a time keeps memory at O(E)
-                d = segment_point_distance(a, b, self.centers[k][None])
-                free &= d >= self.reach[k] * (1 - 1e-6)
+            allowed = self.reach * (1 - 1e-6)
+            fast = kernels.compiled()
+            if fast is not None:
+                fast.segments_clear(
+                    np.ascontiguousarray(a, dtype=float),
+                    np.ascontiguousarray(b, dtype=float),
+                    np.ascontiguousarray(self.centers, dtype=float),
+                    allowed,
+                    free,
+                )
+            else:
+                # All centres at once for a block of segments: a query of one segment is one
+                # call, and a block of E x C distances keeps memory bounded.
+                block = max(1, SEGMENT_BLOCK // len(self.reach))
+                for lo in range(0, len(a), block):
+                    sl = slice(lo, lo + block)
+                    d = segment_point_distance(a[sl, None], b[sl, None], self.centers[None])
+                    free[sl] = np.all(d >= allowed, axis=1)
         if self.polys and np.any(free):
             idx = np.flatnonzero(free)
             lines = shapely.linestrings(np.stack([a[idx], b[idx]], axis=1))
