@@ -370,20 +370,26 @@ class FleetCost:
             for grid, prof, delay, scale in parts
         ]
         pos = [p_ for p_, _ in tracks]  # F x (P, K, 2)
-        # Per vehicle, particle and sample interval (P, K-1): the chord deviation between time
-        # samples and the polyline's deviation from the curve at either end sample.
-        dev = [
-            a * dt * dt / 8.0 + np.maximum(e[:, :-1], e[:, 1:])
-            for a, (_, e) in zip(self._a_bound, tracks)
-        ]
-        for i in range(f):
-            for j in range(i + 1, f):
-                dmin = interval_min_distance(pos[i] - pos[j]) - dev[i] - dev[j]  # (P, K-1)
-                gap = dmin - self.separation[i, j]
-                self._accumulate(gap, dmin, dt, self.settings.margin, closest, min_dist, violation)
+        sample_dev = [e for _, e in tracks]  # F x (P, K)
+        if f >= 2:
+            dev = [self._interval_deviation(i, sample_dev[i], dt) for i in range(f)]
+            for i in range(f):
+                for j in range(i + 1, f):
+                    dmin = interval_min_distance(pos[i] - pos[j]) - dev[i] - dev[j]  # (P, K-1)
+                    gap = dmin - self.separation[i, j]
+                    self._accumulate(
+                        gap, dmin, dt, self.settings.margin, closest, min_dist, violation
+                    )
         if self.traffic is not None:
-            self._against_traffic(pos, dev, k, dt, closest, min_dist, violation)
+            self._against_traffic(pos, sample_dev, k, dt, closest, min_dist, violation)
         return closest, min_dist, violation
+
+    def _interval_deviation(self, i: int, sample_dev: FloatArray, dt: float) -> FloatArray:
+        """Free vehicle ``i``'s deviation bound per particle and sample interval ``(P, K-1)``:
+        the chord deviation between time samples, a dt^2 / 8, and the polyline's deviation from
+        the curve at either end sample (``sample_dev`` ``(P, K)``)."""
+        e = sample_dev
+        return self._a_bound[i] * dt * dt / 8.0 + np.maximum(e[:, :-1], e[:, 1:])
 
     @staticmethod
     def _accumulate(
@@ -403,7 +409,7 @@ class FleetCost:
     def _against_traffic(
         self,
         pos: list[FloatArray],
-        dev: list[FloatArray],
+        sample_dev: list[FloatArray],
         k: int,
         dt: float,
         closest: FloatArray,
@@ -440,35 +446,26 @@ class FleetCost:
             cached = (traffic, t_dev, _window_boxes(traffic, w, n_cap), present, t_dev_run)
             self._traffic_cache = cached
         traffic, t_dev, t_win, present, t_dev_run = cached
-        t_dev_max = t_dev_run[:, need - 2]
+        t_dev_max = np.ascontiguousarray(t_dev_run[:, need - 2])
         fast = kernels.compiled()
         if fast is None:  # the numpy code below takes whole arrays: cut them to this horizon
             traffic, t_dev = traffic[:, :need], t_dev[:, : need - 1]
             t_win, present = t_win[:, :n_win], present[:, :n_win]
         until = np.asarray(self.traffic.until, dtype=float)
         for i, cand in enumerate(pos):
-            c_dev = dev[i]  # (P, K-1)
-            if pad:
-                cand = np.concatenate([cand, np.repeat(cand[:, -1:], pad, axis=1)], axis=1)
-                # Held at the goal (a node of the path): only the time-chord term remains.
-                hold = np.full((c_dev.shape[0], pad), self._a_bound[i] * dt * dt / 8.0)
-                c_dev = np.concatenate([c_dev, hold], axis=1)
             margin = self.settings.margin
-            # The exact test subtracts both deviation bounds, so the boxes must be compared with
-            # them added, or windows in that band would be skipped.
-            c_dev_max = c_dev.max(axis=1)
-            band = margin + c_dev_max[:, None, None] + t_dev_max[None, :, None] + 1e-9  # (P, G, 1)
             if fast is not None:
                 fast.traffic_intervals(
                     np.ascontiguousarray(cand),
-                    np.ascontiguousarray(c_dev),
+                    np.ascontiguousarray(sample_dev[i]),
+                    float(self._a_bound[i] * dt * dt / 8.0),
                     traffic,
                     t_dev,
                     t_win,
                     present,
                     until,
                     np.ascontiguousarray(self.traffic.separation[i], dtype=float),
-                    band[:, :, 0],
+                    t_dev_max,
                     margin,
                     w,
                     n_win,
@@ -478,6 +475,16 @@ class FleetCost:
                     violation,
                 )
                 continue
+            c_dev = self._interval_deviation(i, sample_dev[i], dt)  # (P, K-1)
+            if pad:
+                cand = np.concatenate([cand, np.repeat(cand[:, -1:], pad, axis=1)], axis=1)
+                # Held at the goal (a node of the path): only the time-chord term remains.
+                hold = np.full((c_dev.shape[0], pad), self._a_bound[i] * dt * dt / 8.0)
+                c_dev = np.concatenate([c_dev, hold], axis=1)
+            # The exact test subtracts both deviation bounds, so the boxes must be compared with
+            # them added, or windows in that band would be skipped.
+            c_dev_max = c_dev.max(axis=1)
+            band = margin + c_dev_max[:, None, None] + t_dev_max[None, :, None] + 1e-9  # (P, G, 1)
             c_win = _window_boxes(cand, w, n_win)  # (P, n_win, 4)
             reach = self.traffic.separation[i][None, :, None] + band
             gap_x = np.maximum(

@@ -43,6 +43,7 @@ _KERNELS = (
     "discretise_pieces",
     "profile_box",
     "segments_clear",
+    "clearance_circles",
 )
 
 
@@ -61,9 +62,10 @@ def compiled() -> SimpleNamespace | None:
     jit = numba.njit(cache=True, nogil=True, error_model="numpy")
     space = globals()
     # (py_func: the Python function again when this runs a second time, after cache_clear.)
-    for name in _HELPERS:
+    # Kernels may call each other too: every compiled function replaces its Python original.
+    for name in (*_HELPERS, *_KERNELS):
         space[name] = jit(getattr(space[name], "py_func", space[name]))
-    return SimpleNamespace(**{name: jit(space[name]) for name in _KERNELS})
+    return SimpleNamespace(**{name: space[name] for name in _KERNELS})
 
 
 def _clip01(x: float) -> float:
@@ -159,16 +161,83 @@ def circle_segments(
                         which[r, q] = c
 
 
+def clearance_circles(
+    points: FloatArray,
+    radius: FloatArray,
+    reach: FloatArray,
+    centers: FloatArray,
+    control_points: FloatArray,
+    use_hull: bool,
+    bulge: FloatArray,
+    workspace: FloatArray,
+    use_workspace: bool,
+    violation: FloatArray,
+    worst: FloatArray,
+    worst_node: NDArray[np.intp],
+    worst_obstacle: NDArray[np.intp],
+) -> None:
+    """ObstacleField.clearance for circles and the workspace (no polygons), row by row.
+
+    ``points`` ``(R, M, 2)``, ``radius`` ``(R,)``, ``reach`` ``(R, C)`` circle radius plus
+    vehicle radius, ``control_points`` and ``use_hull`` as in :func:`circle_segments`,
+    ``bulge`` ``(R, M-1)`` (zeros for none), ``workspace`` ``(4,)`` x0, y0, x1, y1. A node's
+    clearance is the smaller of its two segments' (circles) and its margin to the workspace
+    edge. Fills the four :class:`fleetplan.obstacles.Clearance` fields ``(R,)``.
+    """
+    r_n, m = points.shape[0], points.shape[1]
+    n_c = centers.shape[0]
+    seg = np.full((r_n, m - 1), np.inf)
+    seg_which = np.zeros((r_n, m - 1), dtype=np.intp)
+    if n_c:
+        circle_segments(points, reach, centers, control_points, use_hull, seg, seg_which)
+    for r in range(r_n):
+        top = 0.0
+        total = 0.0
+        best = 0.0
+        at = -1
+        for q in range(m):
+            if n_c:
+                node = seg[r, q] - bulge[r, q] if q < m - 1 else math.inf
+                which = seg_which[r, q] if q < m - 1 else 0
+                if q > 0 and seg[r, q - 1] - bulge[r, q - 1] < node:
+                    node = seg[r, q - 1] - bulge[r, q - 1]
+                    which = seg_which[r, q - 1]
+            else:
+                node, which = math.inf, -2
+            if use_workspace:
+                x, y = points[r, q, 0], points[r, q, 1]
+                margin = (
+                    _minimum(
+                        _minimum(_minimum(x - workspace[0], workspace[2] - x), y - workspace[1]),
+                        workspace[3] - y,
+                    )
+                    - radius[r]
+                )
+                if margin < node:
+                    node, which = margin, -1
+            over = -node if not -node < 0.0 else 0.0  # np.clip(-node, 0, None)
+            top = _maximum(top, over)
+            total += over
+            # np.argmin: the first minimum, or the first NaN.
+            if at < 0 or (not math.isnan(best) and (math.isnan(node) or node < best)):
+                best, at = node, q
+                worst_obstacle[r] = which
+        violation[r] = top + total / m
+        worst[r] = best
+        worst_node[r] = at
+
+
 def traffic_intervals(
     cand: FloatArray,
-    c_dev: FloatArray,
+    cand_dev: FloatArray,
+    chord: float,
     traffic: FloatArray,
     t_dev: FloatArray,
     t_win: FloatArray,
     present: NDArray[np.bool_],
     until: FloatArray,
     separation: FloatArray,
-    band: FloatArray,
+    t_dev_max: FloatArray,
     margin: float,
     w: int,
     n_win: int,
@@ -179,29 +248,41 @@ def traffic_intervals(
 ) -> None:
     """One free vehicle's particles against the planned ones (see FleetCost._against_traffic).
 
-    ``cand`` ``(P, K', 2)`` and ``c_dev`` ``(P, K'-1)`` the particles' samples and deviation
-    bounds, ``traffic`` ``(G, K', 2)`` / ``t_dev`` ``(G, K'-1)`` the planned vehicles',
-    ``t_win`` ``(G, n_win, 4)`` their window boxes, ``present`` ``(G, n_win)``, ``until``
-    ``(G,)``, ``separation`` ``(G,)``, ``band`` ``(P, G)`` what the box test adds to the
-    separation; the first ``n_win`` windows of ``w`` intervals are checked (the planned
-    vehicles' arrays may be longer). Updates ``closest``, ``min_dist`` and ``violation`` ``(P,)`` in place.
+    ``cand`` ``(P, K, 2)`` the particles' samples, ``cand_dev`` ``(P, K)`` each sample's
+    distance bound from the curve and ``chord`` the time-chord term a dt^2 / 8: an interval's
+    deviation bound is ``chord`` plus the larger of its two samples'. After its K samples a
+    particle holds its last position (deviation ``chord``). ``traffic`` ``(G, K', 2)`` and
+    ``t_dev`` ``(G, K'-1)`` the planned vehicles' samples and interval bounds, ``t_win``
+    ``(G, n', 4)`` their window boxes, ``present`` ``(G, n')``, ``until`` ``(G,)``,
+    ``separation`` ``(G,)``, ``t_dev_max`` ``(G,)`` their largest bound over the checked
+    intervals. The first ``n_win`` windows of ``w`` intervals are checked. Updates
+    ``closest``, ``min_dist`` and ``violation`` ``(P,)`` in place.
     """
-    p_n, g_n = cand.shape[0], traffic.shape[0]
+    p_n, k_n = cand.shape[0], cand.shape[1]
+    g_n = traffic.shape[0]
+    span = n_win * w
     for p in range(p_n):
+        # The box test must allow for both deviation bounds, which the exact test subtracts.
+        c_dev_max = -math.inf
+        for j in range(span):
+            dev = chord + _maximum(cand_dev[p, j], cand_dev[p, j + 1]) if j < k_n - 1 else chord
+            c_dev_max = _maximum(c_dev_max, dev)
         worst = 0.0
         total = 0.0
         for k in range(n_win):
             j0 = k * w
-            lox = hix = cand[p, j0, 0]
-            loy = hiy = cand[p, j0, 1]
+            last = min(j0, k_n - 1)
+            lox = hix = cand[p, last, 0]
+            loy = hiy = cand[p, last, 1]
             for j in range(j0 + 1, j0 + w + 1):
-                x, y = cand[p, j, 0], cand[p, j, 1]
+                q = min(j, k_n - 1)
+                x, y = cand[p, q, 0], cand[p, q, 1]
                 lox, hix = min(lox, x), max(hix, x)
                 loy, hiy = min(loy, y), max(hiy, y)
             for g in range(g_n):
                 if not present[g, k]:
                     continue
-                reach = separation[g] + band[p, g]
+                reach = separation[g] + (margin + c_dev_max + t_dev_max[g] + 1e-9)
                 if not max(lox - t_win[g, k, 2], t_win[g, k, 0] - hix) < reach:
                     continue
                 if not max(loy - t_win[g, k, 3], t_win[g, k, 1] - hiy) < reach:
@@ -209,15 +290,21 @@ def traffic_intervals(
                 for j in range(j0, j0 + w):
                     if j >= until[g]:
                         break
+                    q0, q1 = min(j, k_n - 1), min(j + 1, k_n - 1)
                     # Interval minimum of |rel| with rel linear in between (interval_min_distance).
-                    r0x = cand[p, j, 0] - traffic[g, j, 0]
-                    r0y = cand[p, j, 1] - traffic[g, j, 1]
-                    dx = cand[p, j + 1, 0] - traffic[g, j + 1, 0] - r0x
-                    dy = cand[p, j + 1, 1] - traffic[g, j + 1, 1] - r0y
+                    r0x = cand[p, q0, 0] - traffic[g, j, 0]
+                    r0y = cand[p, q0, 1] - traffic[g, j, 1]
+                    dx = cand[p, q1, 0] - traffic[g, j + 1, 0] - r0x
+                    dy = cand[p, q1, 1] - traffic[g, j + 1, 1] - r0y
                     dd = dx * dx + dy * dy
                     tau = _clip01(-(r0x * dx + r0y * dy) / dd) if dd > 0.0 else 0.0
                     ex, ey = r0x + tau * dx, r0y + tau * dy
-                    dmin = math.sqrt(ex * ex + ey * ey) - c_dev[p, j] - t_dev[g, j]
+                    dev = (
+                        chord + _maximum(cand_dev[p, j], cand_dev[p, j + 1])
+                        if j < k_n - 1
+                        else chord
+                    )
+                    dmin = math.sqrt(ex * ex + ey * ey) - dev - t_dev[g, j]
                     gap = dmin - separation[g]
                     closest[p] = min(closest[p], gap)
                     min_dist[p] = min(min_dist[p], dmin)

@@ -149,6 +149,9 @@ class ObstacleField:
         """
         r, m, _ = points.shape
         radius = np.broadcast_to(np.asarray(radius, dtype=float), (r,))
+        fast = kernels.compiled()
+        if fast is not None and not self.polygons:
+            return self._clearance_compiled(fast, points, radius, control_points, bulge)
         per_node = np.full((r, m), np.inf)
         which = np.full((r, m), -2, dtype=np.intp)
         if len(self.radii):
@@ -190,6 +193,40 @@ class ObstacleField:
         worst_node = per_node.argmin(axis=-1)
         worst = per_node[np.arange(r), worst_node]
         return Clearance(violation, worst, worst_node, which[np.arange(r), worst_node])
+
+    def _clearance_compiled(
+        self,
+        fast: Any,
+        points: FloatArray,
+        radius: FloatArray,
+        control_points: FloatArray | None,
+        bulge: FloatArray | None,
+    ) -> Clearance:
+        """:meth:`clearance` without polygons by :func:`fleetplan.kernels.clearance_circles`."""
+        r, m, _ = points.shape
+        out = Clearance(
+            np.empty(r), np.empty(r), np.empty(r, dtype=np.intp), np.empty(r, dtype=np.intp)
+        )
+        with_cp = control_points is not None
+        ws = np.zeros(4) if self.workspace is None else np.asarray(self.workspace, dtype=float)
+        fast.clearance_circles(
+            np.ascontiguousarray(points, dtype=float),
+            np.ascontiguousarray(radius),
+            self.radii[None, :] + radius[:, None],
+            np.ascontiguousarray(self.centers, dtype=float),
+            np.ascontiguousarray(
+                control_points if with_cp else np.zeros((r, 1, 4, 2)), dtype=float
+            ),
+            with_cp,
+            np.zeros((r, m - 1)) if bulge is None else np.ascontiguousarray(bulge, dtype=float),
+            ws,
+            self.workspace is not None,
+            out.violation,
+            out.worst,
+            out.worst_node,
+            out.worst_obstacle,
+        )
+        return out
 
     def _circle_segments(
         self, points: FloatArray, radius: FloatArray, control_points: FloatArray | None
