@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import copy
+import itertools
+import json
 import math
 from pathlib import Path
 from typing import Any
@@ -425,3 +427,22 @@ def test_cli_export_schedule(tmp_path: Path, capsys: pytest.CaptureFixture[str])
     capsys.readouterr()
     assert main(["export-schedule", str(other), str(tmp_path / "result.json"), "-o", str(out)]) == 2
     assert "do not match" in capsys.readouterr().err
+
+
+def test_a_car_boxed_in_at_its_goal_is_planned_and_verified(tmp_path: Path) -> None:
+    """CL-CBS map100by100 agents50 ex1's agent27 on a small map: its goal faces a point obstacle
+    0.16 m clear of the 1.8 m disc, with the map edge 0.2 m behind (every arc from it blocked
+    within 0.2 m). It used to be the one vehicle of that set with no route at all; the route now
+    shuffles into the pocket, and the plan is feasible and verified."""
+    instance = tmp_path / "pocket.yaml"
+    instance.write_text(
+        "map: {dimensions: [20, 10], obstacles: [[9.82, 5.25]]}\n"
+        "agents:\n  - {name: a, start: [4, 3, 0], goal: [10, 8, 1.5708]}\n"
+    )
+    out = tmp_path / "r.json"
+    assert main(["plan", str(instance), "--out", str(out), "--time-limit", "30", "-q"]) == 0
+    assert main(["verify", str(instance), str(out), "-q"]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["feasible"]
+    directions = doc["vehicles"][0]["directions"]
+    assert sum(a != b for a, b in itertools.pairwise(directions)) >= 4  # the shuffles

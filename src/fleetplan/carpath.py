@@ -1213,13 +1213,99 @@ def car_route(
     if not _Collider(obstacles, reach, 0.0).free(ends).all():
         return None
     collider = _Collider(obstacles, reach, sagitta)
-    pad = max(4.0 * r + reach, 10.0, 0.5 * float(np.hypot(*(g[:2] - s[:2]))))
-    grid = _GridDistance(obstacles, reach, g, s, res, pad=pad)
+    # A pose in a pocket (every primitive blocked within a few decimetres) is left by
+    # shuffling first; the search then runs between the poses the shuffles reach.
+    out_of_start = out_of_goal = np.zeros((0, 2))
+    a, b = s, g
+    if allow_reverse:
+        step = 1.5 * res
+        if free_room(s, r, collider, True, ESCAPE_ROOM_M) < min(POCKET_ROOM_M, step):
+            out_of_start = shuffle_out(s, r, collider)
+            if out_of_start is None:
+                return None
+            a = segment_poses(s, out_of_start, r)[-1]
+        if free_room(g, r, collider, True, ESCAPE_ROOM_M) < min(POCKET_ROOM_M, step):
+            out_of_goal = shuffle_out(g, r, collider)
+            if out_of_goal is None:
+                return None
+            b = segment_poses(g, out_of_goal, r)[-1]
+    pad = max(4.0 * r + reach, 10.0, 0.5 * float(np.hypot(*(b[:2] - a[:2]))))
+    grid = _GridDistance(obstacles, reach, b, a, res, pad=pad)
     search = _Search(
-        s, g, r, collider, grid, res, allow_reverse, int(max_expansions), rev_pen, sw_pen
+        a, b, r, collider, grid, res, allow_reverse, int(max_expansions), rev_pen, sw_pen
     )
     segments = search.run()
     if segments is None:
         return None
     segments = search.shortcut(segments)
-    return _route(s, g, segments, r)
+    # Into the goal's pocket: its shuffles driven backwards, last one first.
+    into_goal = out_of_goal[::-1] * np.array([1.0, -1.0])
+    return _route(s, g, np.concatenate([out_of_start, segments, into_goal]), r)
+
+
+#: A pose from which no primitive (left, straight, right; forward or reverse) is clear for
+#: this far (m), nor for a step of the search, is in a pocket: the route leaves it by
+#: :func:`shuffle_out` first, until a primitive is clear for ESCAPE_ROOM_M. (Before, no car of
+#: CL-CBS with less than 0.65 m along every arc was planned except by the tight route.)
+POCKET_ROOM_M = 0.75
+ESCAPE_ROOM_M = 1.5
+#: Longest move of a shuffle (m), and most moves tried.
+SHUFFLE_MOVE_M = 1.5
+SHUFFLE_MOVES = 60
+#: Collision samples of a shuffle's moves (m); a move stops one sample short of contact.
+SHUFFLE_SPACING_M = 0.025
+
+
+def _clear_length(
+    pose: FloatArray, steer: FloatArray, length: FloatArray, r: float, collider: _Collider
+) -> FloatArray:
+    """How far (m) along each primitive ``steer``, signed ``length`` ``(A,)`` from ``pose`` the
+    chords stay clear, in steps of at most :data:`SHUFFLE_SPACING_M`: ``(A,)``."""
+    pts = _sample_words(pose, steer[:, None], length[:, None], r, SHUFFLE_SPACING_M)
+    ok = collider.free_chords(pts)  # (A, S)
+    first = np.where(ok.all(axis=1), ok.shape[1], np.argmin(ok, axis=1))
+    return first * (np.abs(length) / ok.shape[1])
+
+
+def free_room(pose: FloatArray, r: float, collider: _Collider, reverse: bool, cap: float) -> float:
+    """The longest clear start (m, at most ``cap``) of the six primitives from ``pose``
+    (left, straight and right arcs of radius ``r``, forward and with ``reverse`` backward)."""
+    signs = (1.0, -1.0) if reverse else (1.0,)
+    steer = np.tile([1.0, 0.0, -1.0], len(signs))
+    length = np.repeat(signs, 3) * cap
+    return float(_clear_length(pose, steer, length, r, collider).max())
+
+
+def shuffle_out(pose: FloatArray, r: float, collider: _Collider) -> FloatArray | None:
+    """Segments ``(S, 2)`` that shuffle a car out of a pocket at ``pose``, or None.
+
+    Like a driver turning in a narrow street: forward and reverse arcs in turn, each as long as
+    it stays clear (at most :data:`SHUFFLE_MOVE_M`), steered so that every one turns the
+    heading the same way (left forward, right in reverse, or the mirror), until a primitive is
+    clear for :data:`ESCAPE_ROOM_M`. Of the four ways (turning left or right, forward or
+    reverse first), the one that gets out in the fewest moves; deterministic.
+    """
+    best: FloatArray | None = None
+    for turn in (1.0, -1.0):
+        for first in (1.0, -1.0):
+            cur = np.asarray(pose, dtype=float)
+            segs: list[tuple[float, float]] = []
+            drive = first
+            for _ in range(SHUFFLE_MOVES):
+                if best is not None and len(segs) >= len(best):
+                    break
+                steer = turn * drive  # heading turns by turn x length / r either way
+                room = _clear_length(
+                    cur, np.array([steer]), np.array([drive * SHUFFLE_MOVE_M]), r, collider
+                )[0]
+                length = room - SHUFFLE_SPACING_M
+                if length < 2 * SHUFFLE_SPACING_M:
+                    break
+                segs.append((steer, drive * length))
+                cur = _advance(cur, steer, drive * length, r)
+                drive = -drive
+                if free_room(cur, r, collider, True, ESCAPE_ROOM_M) >= ESCAPE_ROOM_M:
+                    if best is None or len(segs) < len(best):
+                        best = np.array(segs)
+                    break
+    return best

@@ -159,7 +159,8 @@ class ObstacleField:
             # circle between two nodes is still caught.
             seg, seg_which = self._circle_segments(points, radius, control_points)
             if bulge is not None:
-                seg = seg - bulge
+                with np.errstate(invalid="ignore"):  # inf - inf at a piece that stops
+                    seg = seg - bulge
             node = np.full((r, m), np.inf)
             node_which = np.zeros((r, m), dtype=np.intp)
             node[:, :-1], node_which[:, :-1] = seg, seg_which
