@@ -35,6 +35,7 @@ _HELPERS = (
     "_minimum",
     "_abs_curvature",
     "_demands",
+    "_bezier_at",
 )
 _KERNELS = (
     "circle_segments",
@@ -380,6 +381,18 @@ def _abs_curvature(d1x: float, d1y: float, d2x: float, d2y: float) -> float:
     return abs((d1x * d2y - d1y * d2x) / (speed2 * math.sqrt(speed2)))
 
 
+def _bezier_at(c: FloatArray, u: float) -> tuple[float, float, float, float, float, float]:
+    """Point, first and second derivative (x, y each) at ``u`` of the cubic with power-basis
+    coefficients ``c`` ``(4, 2)`` (geometry.bezier_derivatives, eqs. 8-9 and 14-15)."""
+    px = c[0, 0] + u * c[1, 0] + u * u * c[2, 0] + u * u * u * c[3, 0]
+    py = c[0, 1] + u * c[1, 1] + u * u * c[2, 1] + u * u * u * c[3, 1]
+    d1x = c[1, 0] + 2.0 * u * c[2, 0] + 3.0 * u * u * c[3, 0]
+    d1y = c[1, 1] + 2.0 * u * c[2, 1] + 3.0 * u * u * c[3, 1]
+    d2x = 2.0 * c[2, 0] + 6.0 * u * c[3, 0]
+    d2y = 2.0 * c[2, 1] + 6.0 * u * c[3, 1]
+    return px, py, d1x, d1y, d2x, d2y
+
+
 def discretise_pieces(
     control_points: FloatArray,
     u_nodes: FloatArray,
@@ -433,13 +446,7 @@ def discretise_pieces(
                 c[3, d] = -cp[0, d] + 3.0 * cp[1, d] - 3.0 * cp[2, d] + cp[3, d]
             base = pc * (n - 1)
             for i in range(n):
-                u = u_nodes[i]
-                px = c[0, 0] + u * c[1, 0] + u * u * c[2, 0] + u * u * u * c[3, 0]
-                py = c[0, 1] + u * c[1, 1] + u * u * c[2, 1] + u * u * u * c[3, 1]
-                d1x = c[1, 0] + 2.0 * u * c[2, 0] + 3.0 * u * u * c[3, 0]
-                d1y = c[1, 1] + 2.0 * u * c[2, 1] + 3.0 * u * u * c[3, 1]
-                d2x = 2.0 * c[2, 0] + 6.0 * u * c[3, 0]
-                d2y = 2.0 * c[2, 1] + 6.0 * u * c[3, 1]
+                px, py, d1x, d1y, d2x, d2y = _bezier_at(c, u_nodes[i])
                 k_node[i] = _abs_curvature(d1x, d1y, d2x, d2y)
                 sp_node[i] = math.sqrt(d1x * d1x + d1y * d1y)
                 d1_node[i, 0], d1_node[i, 1] = d1x, d1y
@@ -448,11 +455,7 @@ def discretise_pieces(
             for i in range(n - 1):
                 h = u_nodes[i + 1] - u_nodes[i]
                 for j in range(n_s):
-                    u = u_nodes[i] + h * x_in[j]
-                    d1x = c[1, 0] + 2.0 * u * c[2, 0] + 3.0 * u * u * c[3, 0]
-                    d1y = c[1, 1] + 2.0 * u * c[2, 1] + 3.0 * u * u * c[3, 1]
-                    d2x = 2.0 * c[2, 0] + 6.0 * u * c[3, 0]
-                    d2y = 2.0 * c[2, 1] + 6.0 * u * c[3, 1]
+                    _, _, d1x, d1y, d2x, d2y = _bezier_at(c, u_nodes[i] + h * x_in[j])
                     k_in[j] = _abs_curvature(d1x, d1y, d2x, d2y)
                     sp_in[j] = math.sqrt(d1x * d1x + d1y * d1y)
                 ds[i] = (
