@@ -202,3 +202,38 @@ def test_router_segments_agree(seed: int, n: int) -> None:
     a, b = rng.uniform(0.0, 20.0, (n, 2)), rng.uniform(0.0, 20.0, (n, 2))
     fast, slow = both(lambda: router.segments_free(a, b))
     assert_same(fast, slow)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), rows=st.integers(1, 8), samples=st.integers(2, 30))
+def test_car_route_collider_agrees(seed: int, rows: int, samples: int) -> None:
+    """The car search's chord test against circles (carpath._Collider), some chords blocked."""
+    from fleetplan.carpath import _Collider
+
+    rng = np.random.default_rng(seed)
+    field = ObstacleField(rng.uniform(0.0, 10.0, (6, 2)), rng.uniform(0.2, 1.0, 6))
+    collider = _Collider(field, 0.5, 0.01)
+    points = np.cumsum(rng.normal(0.0, 0.4, (rows, samples, 2)), axis=1) + 5.0
+    fast, slow = both(lambda: collider.free_chords(points))
+    assert_same(fast, slow)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 40))
+def test_reeds_shepp_words_agree(seed: int, n: int) -> None:
+    """All 44 Reeds-Shepp words (lengths and validity) to random goals, some exactly on the
+    start's axis or with its heading, where the sign conditions are at their edge."""
+    from fleetplan.carpath import _rs_words
+
+    rng = np.random.default_rng(seed)
+    x, y, phi = rng.normal(0.0, 3.0, n), rng.normal(0.0, 3.0, n), rng.uniform(-np.pi, np.pi, n)
+    y[::3] = 0.0
+    phi[::4] = 0.0
+    fast, slow = both(lambda: _rs_words(x, y, phi))
+    np.testing.assert_array_equal(fast[1], slow[1])
+    np.testing.assert_allclose(
+        np.where(slow[1][..., None], fast[0], 0.0),
+        np.where(slow[1][..., None], slow[0], 0.0),
+        rtol=1e-9,
+        atol=1e-12,
+    )

@@ -43,6 +43,7 @@ import numpy as np
 import shapely
 from numpy.typing import ArrayLike, NDArray
 
+from fleetplan import kernels
 from fleetplan.obstacles import ObstacleField, segment_point_distance
 
 FloatArray = NDArray[np.float64]
@@ -270,6 +271,18 @@ def _rs_words(
     eight variants of all formulas are evaluated in one pass over ``(8, N)`` arrays.
     """
     n = x.shape[0]
+    fast = kernels.compiled()
+    if fast is not None:
+        lengths = np.zeros((n, len(RS_STEER), 5))
+        valid = np.empty((n, len(RS_STEER)), dtype=bool)
+        fast.rs_words(
+            *(np.ascontiguousarray(a, dtype=float) for a in (x, y, phi)),
+            _ZERO,
+            _EDGE,
+            lengths,
+            valid,
+        )
+        return lengths, valid
     c, s = np.cos(phi), np.sin(phi)
     xb = x * c + y * s
     yb = x * s - y * c
@@ -534,6 +547,17 @@ class _Collider:
         near = np.all((self.centers >= lo) & (self.centers <= hi), axis=-1)
         if not near.any():
             return np.ones((points.shape[0], points.shape[1] - 1), dtype=bool)
+        fast = kernels.compiled()
+        if fast is not None:
+            free = np.empty(points.shape[0] * (points.shape[1] - 1), dtype=bool)
+            fast.segments_clear(
+                np.ascontiguousarray(points[:, :-1].reshape(-1, 2)),
+                np.ascontiguousarray(points[:, 1:].reshape(-1, 2)),
+                np.ascontiguousarray(self.centers[near]),
+                np.ascontiguousarray(self.reach[near]),
+                free,
+            )
+            return free.reshape(points.shape[0], points.shape[1] - 1)
         dist = segment_point_distance(
             points[:, :-1, None, :], points[:, 1:, None, :], self.centers[near]
         )  # (B, M-1, C near)
