@@ -9,7 +9,7 @@ reference (``tests/test_kernels.py`` checks that the two agree) and the fallback
 missing or ``FLEETPLAN_JIT=0`` is set.
 
 Compiled code is cached on disk (``cache=True``): the first plan after an install compiles
-(about ten seconds, once), later processes load it. Importing this module does not import
+(about seven seconds, once), later processes load it. Importing this module does not import
 numba; :func:`compiled` does, on first use.
 """
 
