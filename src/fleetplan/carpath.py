@@ -1276,16 +1276,17 @@ ESCAPE_ROOM_M = 1.5
 #: Longest move of a shuffle (m), and most moves tried.
 SHUFFLE_MOVE_M = 1.5
 SHUFFLE_MOVES = 60
-#: Collision samples of a shuffle's moves (m); a move stops one sample short of contact.
-SHUFFLE_SPACING_M = 0.025
+#: Collision samples (m) of the clear-length tests (free_room, the shuffles, whose moves stop
+#: one sample short of contact, and routing.free_travel).
+CLEAR_SPACING_M = 0.025
 
 
 def _clear_length(
     pose: FloatArray, steer: FloatArray, length: FloatArray, r: float, collider: _Collider
 ) -> FloatArray:
     """How far (m) along each primitive ``steer``, signed ``length`` ``(A,)`` from ``pose`` the
-    chords stay clear, in steps of at most :data:`SHUFFLE_SPACING_M`: ``(A,)``."""
-    pts = _sample_words(pose, steer[:, None], length[:, None], r, SHUFFLE_SPACING_M)
+    chords stay clear, in steps of at most :data:`CLEAR_SPACING_M`: ``(A,)``."""
+    pts = _sample_words(pose, steer[:, None], length[:, None], r, CLEAR_SPACING_M)
     ok = collider.free_chords(pts)  # (A, S)
     first = np.where(ok.all(axis=1), ok.shape[1], np.argmin(ok, axis=1))
     return first * (np.abs(length) / ok.shape[1])
@@ -1322,8 +1323,8 @@ def shuffle_out(pose: FloatArray, r: float, collider: _Collider) -> FloatArray |
                 room = _clear_length(
                     cur, np.array([steer]), np.array([drive * SHUFFLE_MOVE_M]), r, collider
                 )[0]
-                length = room - SHUFFLE_SPACING_M
-                if length < 2 * SHUFFLE_SPACING_M:
+                length = room - CLEAR_SPACING_M
+                if length < 2 * CLEAR_SPACING_M:
                     break
                 segs.append((steer, drive * length))
                 cur = _advance(cur, steer, drive * length, r)

@@ -337,12 +337,12 @@ def discretise(
     x_extra = x_extra[np.min(np.abs(x_extra[:, None] - _GL_X[None, :]), axis=1) > 1e-6]
     x_in = np.concatenate([_GL_X, x_extra])
     order = np.argsort(x_in, kind="stable")
-    u_in = (u_nodes[:-1, None] + h[:, None] * x_in[None, :]).ravel()
     fast = kernels.compiled()
     if fast is not None:
         return _discretise_compiled(
             fast, cp, u_nodes, x_in, order, dirs, conservative=conservative, yaw=yaw
         )
+    u_in = (u_nodes[:-1, None] + h[:, None] * x_in[None, :]).ravel()
     # One evaluation at the nodes and all interior samples together.
     u_all = np.concatenate([u_nodes, u_in])
     p_all, d1_all, d2_all = bezier_derivatives(cp, u_all)  # (*B, P, n + S(n-1), 2)

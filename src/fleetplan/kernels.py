@@ -38,6 +38,7 @@ _HELPERS = (
     "_bezier_at",
     "_mod2pi",
     "_tau_omega",
+    "_interval_dev",
 )
 _KERNELS = (
     "circle_segments",
@@ -231,6 +232,14 @@ def clearance_circles(
         worst_node[r] = at
 
 
+def _interval_dev(cand_dev: FloatArray, p: int, j: int, chord: float) -> float:
+    """Deviation bound of particle ``p``'s sample interval ``j`` (see traffic_intervals): the
+    time chord plus the larger of its two samples' bounds; the chord alone once it holds still."""
+    if j < cand_dev.shape[1] - 1:
+        return chord + _maximum(cand_dev[p, j], cand_dev[p, j + 1])
+    return chord
+
+
 def traffic_intervals(
     cand: FloatArray,
     cand_dev: FloatArray,
@@ -269,8 +278,7 @@ def traffic_intervals(
         # The box test must allow for both deviation bounds, which the exact test subtracts.
         c_dev_max = -math.inf
         for j in range(span):
-            dev = chord + _maximum(cand_dev[p, j], cand_dev[p, j + 1]) if j < k_n - 1 else chord
-            c_dev_max = _maximum(c_dev_max, dev)
+            c_dev_max = _maximum(c_dev_max, _interval_dev(cand_dev, p, j, chord))
         worst = 0.0
         total = 0.0
         for k in range(n_win):
@@ -303,11 +311,7 @@ def traffic_intervals(
                     dd = dx * dx + dy * dy
                     tau = _clip01(-(r0x * dx + r0y * dy) / dd) if dd > 0.0 else 0.0
                     ex, ey = r0x + tau * dx, r0y + tau * dy
-                    dev = (
-                        chord + _maximum(cand_dev[p, j], cand_dev[p, j + 1])
-                        if j < k_n - 1
-                        else chord
-                    )
+                    dev = _interval_dev(cand_dev, p, j, chord)
                     dmin = math.sqrt(ex * ex + ey * ey) - dev - t_dev[g, j]
                     gap = dmin - separation[g]
                     closest[p] = min(closest[p], gap)

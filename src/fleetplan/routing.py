@@ -647,17 +647,17 @@ def free_travel(
     A car's path leaves and enters a pose along its heading, so a small value means the pose is
     boxed in: leaving it would take many back-and-forth shuffles.
     """
-    from fleetplan.carpath import _Collider, _sample_words
+    from fleetplan.carpath import _clear_length, _Collider
 
-    spacing = 0.025
     signs = (1.0, -1.0) if allow_reverse else (1.0,)
     # Arcs of the turning radius 1 / curvature_max with a fractional steer: curvature steer * k.
-    steer = np.tile(np.linspace(-1.0, 1.0, steers), len(signs))[:, None]  # (A, 1)
-    lengths = np.repeat(signs, steers)[:, None] * reach  # (A, 1), negative in reverse
-    pts = _sample_words(np.asarray(pose, dtype=float), steer, lengths, 1.0 / curvature_max, spacing)
-    blocked = ~_Collider(obstacles, radius, 0.0).free_chords(pts)  # (A, S)
-    first = np.where(blocked.any(axis=1), blocked.argmax(axis=1), blocked.shape[1])  # (A,)
-    return float(min(int(first.max()) * spacing, reach))
+    steer = np.tile(np.linspace(-1.0, 1.0, steers), len(signs))  # (A,)
+    lengths = np.repeat(signs, steers) * reach  # (A,), negative in reverse
+    collider = _Collider(obstacles, radius, 0.0)
+    clear = _clear_length(
+        np.asarray(pose, dtype=float), steer, lengths, 1 / curvature_max, collider
+    )
+    return float(min(clear.max(), reach))
 
 
 def _free_ends(v: Any, lim: Any, obstacles: ObstacleField, reach: float) -> dict[str, float]:
