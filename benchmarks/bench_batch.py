@@ -1,6 +1,6 @@
 """Benchmark: batch throughput (tasks per minute) on 1 and 2 local Dask workers.
 
-Runs ``fleetplan.batch.run_batch`` over the first ``--limit`` instances of a folder (default: the
+Runs ``fleetplan.batch.runner.run_batch`` over the first ``--limit`` instances of a folder (default: the
 CL-CBS set map50by50/agents10/empty when it is present), each with ``--time-limit`` seconds,
 once per worker count. The cluster is started before the clock starts, so the figure is the
 throughput of the batch itself, not of process start-up. Prints, per worker count, tasks per
@@ -30,7 +30,7 @@ def _median(values: list[float]) -> str:
 def bench(paths: list[Path], workers: int, seeds: tuple[int, ...], time_limit: float) -> None:
     import distributed
 
-    from fleetplan.batch import run_batch
+    from fleetplan.batch.runner import run_batch
 
     with (
         distributed.LocalCluster(
@@ -73,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", default="0", help="seeds, e.g. 0-1 (default 0)")
     args = parser.parse_args(argv)
 
-    from fleetplan.batch import expand_paths, parse_seeds
+    from fleetplan.batch.runner import expand_paths, parse_seeds
 
     if not args.dir.is_dir():
         print(f"{args.dir}: not a folder (pass one with scenario files)", file=sys.stderr)

@@ -28,8 +28,8 @@ SCENES = ("round-obstacle", "shelf-aisle", "mixed-yard")
 
 def run_scene(name: str, seeds: list[int]) -> list[dict]:
     from fleetplan.planner import plan
-    from fleetplan.scenario import Scenario
-    from fleetplan.verify import verify
+    from fleetplan.model.scenario import Scenario
+    from fleetplan.verification.judge import verify
 
     sc = Scenario.from_file(SCENARIOS / f"{name}.yaml")
     runs = []

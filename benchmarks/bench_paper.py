@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fleetplan.scenario import Scenario
+from fleetplan.model.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_SCENARIO = ROOT / "examples" / "scenarios" / "paper.yaml"

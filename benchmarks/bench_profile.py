@@ -25,9 +25,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from fleetplan.geometry import CubicBezier, control_points_from_poses, discretise
-from fleetplan.profile import grid_profile, time_optimal_profile
-from fleetplan.scenario import Limits
+from fleetplan.geometry.bezier import CubicBezier, control_points_from_poses, discretise
+from fleetplan.motion.profile import grid_profile, time_optimal_profile
+from fleetplan.model.scenario import Limits
 
 V_MAX, A_T, A_R = 2.0, 2.0, 2.0
 

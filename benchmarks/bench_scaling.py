@@ -51,10 +51,10 @@ FIELDS = (
 
 def run_one(n: int, seed: int, time_limit: float) -> dict:
     """Plan and verify one random scene; returns one CSV row."""
-    from fleetplan.generate import generate
+    from fleetplan.model.generate import generate
     from fleetplan.planner import plan
-    from fleetplan.scenario import Scenario
-    from fleetplan.verify import verify
+    from fleetplan.model.scenario import Scenario
+    from fleetplan.verification.judge import verify
 
     sc = Scenario.from_dict(generate("random", n, seed=seed))
     t0 = time.perf_counter()

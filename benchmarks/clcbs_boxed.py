@@ -2,8 +2,8 @@
 
 A 1.8 m disc (the default, covering the 3 m x 2 m car) that can drive less than 0.75 m along
 every arc of the 3 m turning radius, forwards and in reverse, is boxed in
-(:func:`fleetplan.routing.boxed_in`): getting out takes many short back-and-forth moves, which
-only the tight route (:func:`fleetplan.routing.candidate_encodings`) has; the planner warns about
+(:func:`fleetplan.routing.via.boxed_in`): getting out takes many short back-and-forth moves, which
+only the tight route (:func:`fleetplan.routing.via.candidate_encodings`) has; the planner warns about
 such cars. CL-CBS plans the rectangle itself, which fits more easily.
 
     python benchmarks/clcbs_boxed.py [BENCHMARK_DIR]
@@ -17,9 +17,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from fleetplan.clcbs import load_scenario
-from fleetplan.obstacles import ObstacleField
-from fleetplan.routing import boxed_in
+from fleetplan.io.clcbs import load_scenario
+from fleetplan.geometry.obstacles import ObstacleField
+from fleetplan.routing.via import boxed_in
 
 SETS = [
     *(f"map50by50/agents{n}/{kind}" for kind in ("empty", "obstacle") for n in (5, 10, 15, 20)),

@@ -34,7 +34,7 @@ def paper_path() -> Path:
 @pytest.fixture(scope="session")
 def paper_scenario():
     """The paper scenario, loaded."""
-    from fleetplan.scenario import Scenario
+    from fleetplan.model.scenario import Scenario
 
     return Scenario.from_file(PAPER)
 
@@ -56,9 +56,9 @@ class CliRun:
 
 @pytest.fixture
 def run_cli(capsys: pytest.CaptureFixture[str]) -> Callable[..., CliRun]:
-    """``run_cli("plan", path, "--out", out)``: ``fleetplan.cli.main`` in-process, with its exit
+    """``run_cli("plan", path, "--out", out)``: ``fleetplan.cli.app`` in-process, with its exit
     code and captured stdout / stderr."""
-    from fleetplan.cli import main
+    from fleetplan.cli.app import main
 
     def run(*argv: object) -> CliRun:
         capsys.readouterr()  # drop anything printed before

@@ -16,18 +16,18 @@ __version__ = "0.1.0"
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
 _EXPORTS = {
-    "CubicBezier": "fleetplan.geometry",
-    "BezierPath": "fleetplan.geometry",
-    "Limits": "fleetplan.scenario",
-    "Scenario": "fleetplan.scenario",
-    "ScenarioError": "fleetplan.scenario",
-    "VelocityProfile": "fleetplan.profile",
-    "time_optimal_profile": "fleetplan.profile",
-    "Plan": "fleetplan.result",
-    "VehicleTrajectory": "fleetplan.result",
+    "CubicBezier": "fleetplan.geometry.bezier",
+    "BezierPath": "fleetplan.geometry.bezier",
+    "Limits": "fleetplan.model.scenario",
+    "Scenario": "fleetplan.model.scenario",
+    "ScenarioError": "fleetplan.model.scenario",
+    "VelocityProfile": "fleetplan.motion.profile",
+    "time_optimal_profile": "fleetplan.motion.profile",
+    "Plan": "fleetplan.model.result",
+    "VehicleTrajectory": "fleetplan.model.result",
     "plan": "fleetplan.planner",
-    "verify": "fleetplan.verify",
-    "VerifyReport": "fleetplan.verify",
+    "verify": "fleetplan.verification.judge",
+    "VerifyReport": "fleetplan.verification.judge",
 }
 
 __all__ = [

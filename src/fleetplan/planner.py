@@ -6,8 +6,8 @@
    refined by zooming, or a small swarm when the path has via-points. Its time is the vehicle's
    lower bound and its path the swarm's warm start.
 2. ``joint`` (the paper, Section III-D): one swarm over all vehicles' variables, cost of
-   :mod:`fleetplan.cost`. ``prioritized``: vehicles one at a time against the planned ones
-   (see :mod:`fleetplan.prioritized`). ``auto``: joint up to ``JOINT_MAX`` vehicles.
+   :mod:`fleetplan.search.cost`. ``prioritized``: vehicles one at a time against the planned ones
+   (see :mod:`fleetplan.search.prioritized`). ``auto``: joint up to ``JOINT_MAX`` vehicles.
 3. The best particle is re-profiled on a fine arc-length grid, sampled exactly on one uniform time
    grid shared by all vehicles, and checked again from those samples (separation in continuous
    time, clearance, curvature); any violation is reported with the vehicles, time and place.
@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fleetplan.cost import (
+from fleetplan.search.cost import (
     CostSettings,
     FleetCost,
     Traffic,
@@ -32,17 +32,17 @@ from fleetplan.cost import (
     interval_min_distance,
     search_nodes,
 )
-from fleetplan.encoding import VehicleEncoding
-from fleetplan.geometry import BezierPath, PathGrid, discretise
-from fleetplan.obstacles import ObstacleField
-from fleetplan.profile import (
+from fleetplan.geometry.encoding import VehicleEncoding
+from fleetplan.geometry.bezier import BezierPath, PathGrid, discretise
+from fleetplan.geometry.obstacles import ObstacleField
+from fleetplan.motion.profile import (
     VelocityProfile,
     fine_nodes_per_piece,
     profile_on_grid,
     time_optimal_profile,
 )
-from fleetplan.result import Plan, Samples, VehicleTrajectory, Violation
-from fleetplan.swarm import SwarmSettings, minimise
+from fleetplan.model.result import Plan, Samples, VehicleTrajectory, Violation
+from fleetplan.search.swarm import SwarmSettings, minimise
 
 log = logging.getLogger(__name__)
 FloatArray = NDArray[np.float64]
@@ -113,7 +113,7 @@ class SearchContext:
         interrupted: Callable[[], bool] | None = None,
     ) -> SearchContext:
         """The context :func:`plan` searches in: specs, initial routes, cost and swarm settings."""
-        from fleetplan.routing import initial_encodings  # via-points around obstacles
+        from fleetplan.routing.via import initial_encodings  # via-points around obstacles
 
         cfg = scenario.planner
         obstacles = ObstacleField.from_scenario(scenario)
@@ -201,7 +201,7 @@ def plan(
     progress: ProgressFn | None = None,
     interrupted: Callable[[], bool] | None = None,
 ) -> Plan:
-    """Plan every vehicle of ``scenario``; returns a frozen :class:`fleetplan.result.Plan`.
+    """Plan every vehicle of ``scenario``; returns a frozen :class:`fleetplan.model.result.Plan`.
 
     ``seed`` overrides ``scenario.planner.seed``; ``dt`` (s) is the spacing of the result's
     common time grid (at most; it is shrunk so the grid ends exactly at the makespan);
@@ -231,7 +231,7 @@ def plan(
         reserve = min(BUILD_SECONDS_PER_SAMPLE * n * samples, BUILD_RESERVE_MAX * limit)
         ctx.deadline = deadline - reserve
         ctx.stages["build_reserve_s"] = reserve
-    from fleetplan.routing import boxed_in
+    from fleetplan.routing.via import boxed_in
 
     boxed = boxed_in(scenario, ctx.obstacles)
     if boxed:
@@ -256,7 +256,7 @@ def plan(
         ctx.encodings = [e.with_timing(True, delay_max) for e in ctx.encodings]
         solo_x = [np.concatenate([x, [0.0, 1.0]]) for x in solo_x]
 
-    from fleetplan.prioritized import mend, prioritized_search
+    from fleetplan.search.prioritized import mend, prioritized_search
 
     result = None
     start_x = solo_x
@@ -331,13 +331,13 @@ def search_step(
 def solo_optimum(ctx: SearchContext) -> tuple[list[FloatArray], FloatArray]:
     """Best decision vector and finish time of every vehicle alone (no other vehicles).
 
-    Each route shape of :func:`fleetplan.routing.candidate_encodings` is searched (forward
+    Each route shape of :func:`fleetplan.routing.via.candidate_encodings` is searched (forward
     only, or with reverse gear also backing out and in) and the best one becomes the vehicle's
     encoding. The search runs on a grid twice as fine as the fleet search (one vehicle is cheap);
     the time reported is that of the found path on the fine final grid, the same measure as the
     plan's finish times.
     """
-    from fleetplan.routing import candidate_encodings
+    from fleetplan.routing.via import candidate_encodings
 
     fine = ctx.cost
     n = len(ctx.specs)
@@ -476,7 +476,7 @@ def seeded_population(
 ) -> FloatArray:
     """First rows of a swarm: the warm start, then half the swarm scattered around it.
 
-    The rest of the swarm starts uniformly in the box (done by :func:`fleetplan.swarm.minimise`).
+    The rest of the swarm starts uniformly in the box (done by :func:`fleetplan.search.swarm.minimise`).
     """
     k = max(1, n // 2)
     spread = 0.15 * (upper - lower)
@@ -531,7 +531,7 @@ def search_grid_profile(path: BezierPath, limits: Any, nodes_per_piece: int) -> 
 
     The grid is the search's (``nodes_per_piece`` nodes per piece, the same arc lengths), with
     32 curvature samples per interval instead of 3 for the rule of
-    :func:`fleetplan.geometry.discretise`: where a curvature peak fell between the search's
+    :func:`fleetplan.geometry.bezier.discretise`: where a curvature peak fell between the search's
     samples, the profile is slower there than the search's, elsewhere it is identical. Arc length
     is mapped onto the curve through the fine grid (:func:`_matched_geometry`).
     """

@@ -1,0 +1,295 @@
+"""Plan results: frozen containers, JSON round trip, atomic writes.
+
+The JSON layout (``format: fleetplan.model.result/1``)::
+
+    {"format": "fleetplan.model.result/1", "scenario": "<name>", "feasible": true,
+     "makespan": 2.41, "min_separation": 0.52, "dt": 0.01,
+     "vehicles": [{"id": "v1", "finish_time": 2.41, "departure": 0.0, "speed_scale": 1.0,
+                   "segments": [[[x, y], [x, y], [x, y], [x, y]], ...],
+                   "directions": [1, ...],
+                   "samples": {"t": [], "x": [], "y": [], "heading": [],
+                               "v": [], "a_t": [], "a_r": []}}],
+     "violations": [{"kind": "separation", "vehicles": ["v1", "v2"], "time": 1.2,
+                     "position": [x, y], "amount": 0.03, "message": "..."}],
+     "planner": {"seed": 0, "evaluations": 1500, "wall_time_s": 0.2, ...}}
+
+``samples`` share one uniform time grid from 0 to the makespan for all vehicles. ``v`` is the
+signed speed along the body heading (negative when reversing), ``a_t`` the tangential and ``a_r``
+the signed radial (centripetal) acceleration, all in SI units.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+RESULT_FORMAT = "fleetplan.model.result/1"
+SAMPLE_FIELDS = ("t", "x", "y", "heading", "v", "a_t", "a_r")
+
+
+@dataclass(frozen=True)
+class Samples:
+    """One vehicle's trajectory on the plan's common time grid; every array has shape ``(K,)``."""
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    heading: np.ndarray
+    v: np.ndarray
+    a_t: np.ndarray
+    a_r: np.ndarray
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Shape ``(K, 2)``."""
+        return np.stack([self.x, self.y], axis=-1)
+
+    def to_dict(self) -> dict[str, list[float]]:
+        return {
+            name: np.asarray(getattr(self, name), dtype=float).tolist() for name in SAMPLE_FIELDS
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Samples:
+        return cls(**{name: np.asarray(data[name], dtype=float) for name in SAMPLE_FIELDS})
+
+
+@dataclass(frozen=True)
+class VehicleTrajectory:
+    """The plan of one vehicle.
+
+    ``segments`` has shape ``(n_pieces, 4, 2)``: the cubic Bezier pieces of its path, in order.
+    ``directions`` holds +1 (forward) or -1 (reverse) per piece.
+    """
+
+    id: str
+    finish_time: float
+    segments: np.ndarray
+    samples: Samples
+    directions: tuple[int, ...] = ()
+    departure: float = 0.0
+    speed_scale: float = 1.0
+    path_length: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        directions = list(self.directions) or [1] * len(self.segments)
+        return {
+            "id": self.id,
+            "finish_time": _finite_or_none(self.finish_time),
+            "departure": float(self.departure),
+            "speed_scale": float(self.speed_scale),
+            "path_length": float(self.path_length),
+            "segments": np.asarray(self.segments, dtype=float).tolist(),
+            "directions": [int(d) for d in directions],
+            "samples": self.samples.to_dict(),
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> VehicleTrajectory:
+        segments = np.asarray(data["segments"], dtype=float).reshape(-1, 4, 2)
+        directions = tuple(int(d) for d in data.get("directions") or [1] * len(segments))
+        return cls(
+            id=str(data["id"]),
+            finish_time=_number(data["finish_time"], float("inf")),
+            segments=segments,
+            samples=Samples.from_dict(data["samples"]),
+            directions=directions,
+            departure=float(data.get("departure", 0.0)),
+            speed_scale=float(data.get("speed_scale", 1.0)),
+            path_length=float(data.get("path_length", 0.0)),
+        )
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One broken constraint in a plan, located in time and space."""
+
+    kind: str  # "separation", "obstacle", "workspace", "curvature", ...
+    vehicles: tuple[str, ...]
+    time: float
+    position: tuple[float, float]
+    amount: float  # by how much (m, or the limit's unit) the constraint is broken
+    message: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "kind": self.kind,
+            "vehicles": list(self.vehicles),
+            "time": _finite_or_none(self.time),
+            "position": [_finite_or_none(self.position[0]), _finite_or_none(self.position[1])],
+            "amount": _finite_or_none(self.amount),
+            "message": self.message,
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Violation:
+        pos = data.get("position") or [None, None]
+        return cls(
+            kind=str(data["kind"]),
+            vehicles=tuple(data.get("vehicles", ())),
+            time=_number(data.get("time")),
+            position=(_number(pos[0]), _number(pos[1])),
+            amount=_number(data.get("amount"), 0.0),
+            message=str(data.get("message", "")),
+        )
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A planned fleet trajectory: what ``fleetplan.plan`` returns and ``plan`` writes."""
+
+    scenario: str
+    feasible: bool
+    makespan: float
+    min_separation: float  # closest centre-to-centre approach of any pair over the plan (m)
+    dt: float
+    vehicles: tuple[VehicleTrajectory, ...]
+    planner: dict[str, Any] = field(default_factory=dict)
+    violations: tuple[Violation, ...] = ()
+
+    def vehicle(self, vehicle_id: str) -> VehicleTrajectory:
+        for traj in self.vehicles:
+            if traj.id == vehicle_id:
+                return traj
+        raise KeyError(vehicle_id)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "format": RESULT_FORMAT,
+            "scenario": self.scenario,
+            "feasible": bool(self.feasible),
+            "makespan": _finite_or_none(self.makespan),
+            "min_separation": _finite_or_none(self.min_separation),  # null: fewer than two vehicles
+            "dt": float(self.dt),
+            "vehicles": [v.to_dict() for v in self.vehicles],
+            "violations": [v.to_dict() for v in self.violations],
+            "planner": _jsonable(self.planner),
+        }
+
+    def to_json(self, path: str | os.PathLike[str]) -> Path:
+        """Write the plan atomically: a temporary file in the same folder, then a rename."""
+        text = json.dumps(self.to_dict(), separators=(",", ":"), allow_nan=False)
+        return atomic_write_text(path, text)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Plan:
+        if data.get("format") != RESULT_FORMAT:
+            raise ValueError(f"format: expected {RESULT_FORMAT!r}, got {data.get('format')!r}")
+        return cls(
+            scenario=str(data["scenario"]),
+            feasible=bool(data["feasible"]),
+            makespan=_number(data["makespan"], float("inf")),
+            min_separation=_number(data["min_separation"], float("inf")),
+            dt=float(data["dt"]),
+            vehicles=tuple(VehicleTrajectory.from_dict(v) for v in data["vehicles"]),
+            planner=dict(data.get("planner", {})),
+            violations=tuple(Violation.from_dict(v) for v in data.get("violations", [])),
+        )
+
+    @classmethod
+    def from_json(cls, path: str | os.PathLike[str]) -> Plan:
+        with open(path, encoding="utf-8") as fh:
+            return cls.from_dict(json.load(fh))
+
+
+@contextmanager
+def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """A temporary path next to ``path`` to write to; renamed onto ``path`` on success.
+
+    Readers see the old file or the complete new one, never half of it; on any failure (an
+    exception, Ctrl-C) the temporary file is removed and an existing ``path`` is left as it was.
+    The temporary name keeps the suffix (ffmpeg and matplotlib pick the format from it).
+    """
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, name = tempfile.mkstemp(
+        prefix=f".{target.stem}.", suffix=target.suffix or ".tmp", dir=target.parent
+    )
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        yield tmp
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; results and figures are ordinary files
+        os.replace(tmp, target)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
+    """Write ``text`` to ``path`` atomically (see :func:`atomic_path`)."""
+    with atomic_path(path) as tmp, open(tmp, "w", encoding="utf-8") as fh:
+        fh.write(text)
+        fh.flush()
+        os.fsync(fh.fileno())
+    return Path(path)
+
+
+def _finite_or_none(x: float) -> float | None:
+    """Standard JSON has no NaN or Infinity: a non-finite number is written as null."""
+    x = float(x)
+    return x if np.isfinite(x) else None
+
+
+def _number(x: Any, default: float = float("nan")) -> float:
+    """Inverse of :func:`_finite_or_none`; null reads as ``default``."""
+    return default if x is None else float(x)
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, float):
+        return _finite_or_none(value)
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return _jsonable(value.item())
+    return value
+
+
+class ResultError(ValueError):
+    """A result file that cannot be read; ``str()`` names the file and what is wrong."""
+
+
+def load_result(path: str | os.PathLike[str]) -> Plan:
+    """Read a result JSON written by ``fleetplan plan``; every problem is a :class:`ResultError`."""
+    p = Path(path)
+    if not p.exists():
+        raise ResultError(f"{p}: no such file")
+    if p.is_dir():
+        raise ResultError(f"{p}: is a directory, expected a result JSON file")
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise ResultError(f"{p}: not valid UTF-8 text") from None
+    except json.JSONDecodeError as exc:
+        raise ResultError(f"{p}: not valid JSON (line {exc.lineno}, column {exc.colno})") from None
+    except OSError as exc:
+        raise ResultError(f"{p}: cannot read ({exc.strerror})") from None
+    if not isinstance(data, dict):
+        raise ResultError(f"{p}: expected a JSON object with format {RESULT_FORMAT!r}")
+    try:
+        plan = Plan.from_dict(data)
+    except KeyError as exc:
+        raise ResultError(f"{p}: missing field {exc.args[0]!r}") from None
+    except (TypeError, ValueError) as exc:
+        raise ResultError(f"{p}: {exc}") from None
+    lengths = {len(v.samples.t) for v in plan.vehicles}
+    for v in plan.vehicles:
+        sizes = {len(getattr(v.samples, f)) for f in SAMPLE_FIELDS}
+        if len(sizes) != 1:
+            raise ResultError(f"{p}: vehicles[{v.id}].samples: arrays of different lengths")
+    if len(lengths) > 1:
+        raise ResultError(f"{p}: vehicles do not share one time grid")
+    return plan

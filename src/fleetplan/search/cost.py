@@ -1,0 +1,543 @@
+"""The cost the swarm minimises: finish times, separation, clearance (paper eq. 1 and ours).
+
+One call evaluates a whole swarm ``(P, dim)``: every particle's paths for every free vehicle are
+discretised and profiled in one batch, sampled on a common time grid, and checked against each
+other, against already planned vehicles (``Traffic``) and against the obstacles.
+
+Two costs:
+
+* ``makespan`` (default): the latest finish time, with separation, clearance, the workspace and
+  curvature_max as hard constraints. Infeasible particles cost ``INFEASIBLE`` plus their total
+  violation, so every feasible particle ranks above every infeasible one and infeasible ones rank
+  by how much they violate (Deb's feasibility rules). A tie-breaker of 1e-3 x the mean finish
+  time prefers, among plans of equal makespan, the one where the others are also early.
+* ``paper``: eq. (1) as we read it. The extraction lost the fraction bar, so we read
+  f = k_t max_i T_f,i + k_nd / min_{i != j, t} ||O_b,i(t) - O_b,j(t)||, with k_nd = 1000 when
+  some pair comes closer than the required distance ("restricted area") and 10 otherwise ("safe
+  area"). This is the only reading in which the switch works as the text says: the cost jumps up
+  when a particle enters the restricted area (1000/d > 10/d), so particles are pushed out of it.
+  Obstacle clearance is still added as a penalty. It rewards distance over time in the safe area,
+  which is why the paper's plan is slow (8.2 s).
+
+Separation between samples is checked in continuous time: between two samples each vehicle is
+taken to move along the chord, and the minimum of the relative motion over the interval is a
+closed form; a vehicle's true position is within a_max dt^2 / 8 of its chord, and the sampled
+polyline within the grid's sagitta K ds^2 / 8 of the curve, both subtracted from the distance.
+
+The profiles are those of a coarse grid (``nodes_per_piece``) whose node curvatures are raised
+where an interval needs it (:func:`fleetplan.geometry.bezier.discretise`), so the limits hold between
+nodes too: the final plan can drive this very timing, and what the search checked for
+separation is then what the vehicles do.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fleetplan import kernels
+from fleetplan.geometry.encoding import VehicleEncoding
+from fleetplan.geometry.bezier import discretise
+from fleetplan.geometry.obstacles import ObstacleField
+from fleetplan.motion.profile import GridProfile, grid_profile, sample_grid_track
+
+FloatArray = NDArray[np.float64]
+
+INFEASIBLE = 1.0e3
+#: Smallest |B'(u)| of a piece, relative to its control-polygon length, that the search accepts.
+#: Below it a piece has a near-cusp: the minimum-time profile then crawls through a turn of
+#: millimetre radius, legal under the limits but useless to a vehicle and unresolvable by any
+#: sampled check. Straight pieces have 3 (|B'| = 3 x legs / 3 x ...), start pivots >= 0.06.
+MIN_REGULARITY = 0.05
+#: Extra separation the search asks for (m) by default. The final plan either keeps the search
+#: grid's timing (then it is exactly what was checked, up to the polyline sagitta, which the
+#: check subtracts) or takes the fine grid's slightly faster timing when that passes too (see
+#: ``fleetplan.planner.build_plan``); the margin absorbs rounding, and the planner raises it
+#: and searches again if the final check still finds a pair too close.
+SEARCH_MARGIN = 1.0e-2
+
+
+#: Windows by which the planned vehicles' cached samples grow (see FleetCost._against_traffic).
+TRAFFIC_BLOCK = 64
+
+#: Fewest grid nodes per piece a path of many pieces gets in the search (see search_nodes).
+MIN_NODES_PER_PIECE = 16
+
+
+def search_nodes(nodes_per_piece: int, pieces: int) -> int:
+    """Grid nodes per piece in the search for a path of ``pieces`` pieces.
+
+    ``nodes_per_piece`` for one or two pieces; a path of more pieces (a car route of many short
+    arcs) shares about twice that over all of them, at least ``MIN_NODES_PER_PIECE`` each: its
+    pieces are short, and the profile's cost grows with the number of nodes.
+    """
+    if pieces <= 2:
+        return int(nodes_per_piece)
+    return max(
+        MIN_NODES_PER_PIECE, min(int(nodes_per_piece), int(np.ceil(2 * nodes_per_piece / pieces)))
+    )
+
+
+@dataclass(frozen=True)
+class VehicleSpec:
+    """What the cost needs to know of one vehicle (limits as floats; inf = no limit)."""
+
+    id: str
+    radius: float
+    v_max: float
+    a_t_max: float
+    a_r_max: float
+    friction_ellipse: bool
+    yaw_rate_max: float
+    curvature_max: float
+
+    @property
+    def a_bound(self) -> float:
+        """Upper bound on |acceleration| (m/s^2), for the chord-deviation term."""
+        return float(np.hypot(self.a_t_max, self.a_r_max))
+
+    @classmethod
+    def from_scenario(cls, scenario: Any, i: int) -> VehicleSpec:
+        lim = scenario.vehicle_limits(i)
+        veh = scenario.vehicles[i]
+        return cls(
+            veh.id,
+            float(veh.radius),
+            float(lim.v_max),
+            float(lim.a_t_max),
+            float(lim.a_r_max),
+            bool(lim.friction_ellipse),
+            np.inf if lim.yaw_rate_max is None else float(lim.yaw_rate_max),
+            np.inf if lim.curvature_max is None else float(lim.curvature_max),
+        )
+
+
+@dataclass(frozen=True)
+class CostSettings:
+    kind: str = "makespan"  # "makespan" | "paper"
+    nodes_per_piece: int = 48
+    dt_check: float = 0.02
+    k_t: float = 1.0
+    k_nd_restricted: float = 1000.0
+    k_nd_safe: float = 10.0
+    window: int = 16  # samples per broad-phase window against traffic
+    margin: float = SEARCH_MARGIN  # extra separation and clearance asked for in the search (m)
+    curvature_margin: float = 0.02  # the search keeps curvature below (1 - this) x curvature_max
+
+
+@dataclass(frozen=True)
+class Traffic:
+    """Vehicles already planned, sampled every ``dt`` from t = 0: ``positions`` ``(G, K, 2)``.
+
+    After its last sample a vehicle stays where it is (at its goal). ``a_bound`` ``(G,)`` bounds
+    each one's acceleration; ``separation`` ``(F, G)`` is the distance each free vehicle must keep
+    from each of them; ``deviation`` ``(G, K)`` (m, default 0) how far each sample may be from
+    the true position on the curve (from :func:`fleetplan.motion.profile.sample_grid_track`);
+    ``until`` ``(G,)`` (default: never) the sample index from which each one is out of the
+    picture: intervals from it on are not checked. A vehicle that leaves the picture keeps its
+    last position rather than jumping away, because a jump would be read as a straight drive
+    across the map within one interval.
+    """
+
+    positions: FloatArray
+    a_bound: FloatArray
+    separation: FloatArray
+    dt: float
+    deviation: FloatArray | None = None
+    until: FloatArray | None = None
+
+    def __post_init__(self) -> None:
+        if self.deviation is None:
+            object.__setattr__(self, "deviation", np.zeros(self.positions.shape[:2]))
+        if self.until is None:
+            object.__setattr__(self, "until", np.full(self.positions.shape[0], np.inf))
+
+    def padded_deviation(self, k: int) -> FloatArray:
+        """``deviation`` on ``k`` samples ``(G, k)``; held vehicles are at a node (0)."""
+        dev = np.asarray(self.deviation)
+        g, n = dev.shape
+        if k <= n:
+            return dev[:, :k]
+        return np.concatenate([dev, np.zeros((g, k - n))], axis=1)
+
+    @property
+    def horizon(self) -> float:
+        return (self.positions.shape[1] - 1) * self.dt
+
+    def padded(self, k: int) -> FloatArray:
+        """Positions on ``k`` samples, holding the last one: ``(G, k, 2)``."""
+        g, n, _ = self.positions.shape
+        if k <= n:
+            return self.positions[:, :k]
+        tail = np.broadcast_to(self.positions[:, -1:], (g, k - n, 2))
+        return np.concatenate([self.positions, tail], axis=1)
+
+
+def interval_min_distance(rel: FloatArray) -> FloatArray:
+    """Minimum over each sample interval of |rel(t)| with rel linear in between.
+
+    ``rel`` ``(..., K, 2)`` relative positions -> ``(..., K-1)``.
+    """
+    r0 = rel[..., :-1, :]
+    d = rel[..., 1:, :] - r0
+    dd = (d * d).sum(axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tau = np.where(dd > 0, -(r0 * d).sum(axis=-1) / dd, 0.0)
+    tau = np.clip(tau, 0.0, 1.0)
+    return np.linalg.norm(r0 + tau[..., None] * d, axis=-1)
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One swarm's evaluation, ``P`` particles and ``F`` free vehicles.
+
+    ``finish`` ``(P, F)`` s; ``makespan`` ``(P,)``; ``closest`` ``(P,)`` the smallest (continuous)
+    distance minus required separation over all pairs (m, negative = too close);
+    ``min_distance`` ``(P,)`` the smallest distance itself; ``violation`` ``(P,)`` total constraint
+    violation (0 = feasible); ``cost`` ``(P,)``.
+    """
+
+    finish: FloatArray
+    makespan: FloatArray
+    closest: FloatArray
+    min_distance: FloatArray
+    violation: FloatArray
+    cost: FloatArray
+
+    @property
+    def feasible(self) -> NDArray[np.bool_]:
+        return self.violation <= 0.0
+
+
+class FleetCost:
+    """Evaluates particles of the free vehicles' decision variables (see module docstring).
+
+    ``specs`` and ``encodings``: one per free vehicle (F); ``separation`` ``(F, F)`` required
+    centre distances; ``traffic``: already planned vehicles or None.
+    """
+
+    def __init__(
+        self,
+        specs: list[VehicleSpec],
+        encodings: list[VehicleEncoding],
+        separation: FloatArray,
+        obstacles: ObstacleField,
+        settings: CostSettings,
+        traffic: Traffic | None = None,
+    ) -> None:
+        self.specs = specs
+        self.encodings = encodings
+        self.separation = np.asarray(separation, dtype=float)
+        self.obstacles = obstacles
+        self.settings = settings
+        self.traffic = traffic
+        ends = np.cumsum([e.dim for e in encodings])
+        self.slices = [slice(int(b - e.dim), int(b)) for b, e in zip(ends, encodings)]
+        self.dim = int(ends[-1]) if len(ends) else 0
+        self.evaluations = 0
+        self._traffic_cache: tuple[FloatArray, ...] | None = None  # see _against_traffic
+        self._a_bound = np.array([s.a_bound for s in specs])
+        self._limits = np.array(
+            [
+                [
+                    s.v_max,
+                    s.a_t_max,
+                    s.a_r_max,
+                    float(s.friction_ellipse),
+                    s.yaw_rate_max,
+                    s.curvature_max,
+                ]
+                for s in specs
+            ]
+        ).reshape(-1, 6)
+        lo, hi = zip(*(e.bounds() for e in encodings))
+        self.lower = np.concatenate(lo)
+        self.upper = np.concatenate(hi)
+
+    def initial(self) -> FloatArray:
+        return np.concatenate([e.initial() for e in self.encodings])
+
+    # -- pieces of one evaluation ------------------------------------------------------------
+    def decode(self, x: FloatArray) -> list[tuple[FloatArray, FloatArray, FloatArray]]:
+        """Per free vehicle: control points ``(P, pieces, 4, 2)``, delay ``(P,)``, scale ``(P,)``."""
+        return [enc.decode(x[:, sl]) for enc, sl in zip(self.encodings, self.slices)]
+
+    def profiles(
+        self, x: FloatArray, decoded: list[tuple[FloatArray, FloatArray, FloatArray]] | None = None
+    ) -> list[tuple[Any, GridProfile, FloatArray, FloatArray]]:
+        """Per free vehicle: (grid, profile, delay, scale) for particles ``x`` ``(P, dim)``.
+
+        Vehicles whose paths have the same pieces and directions are discretised and profiled
+        together in one batch of P x (group size) rows. ``decoded`` is :meth:`decode` of ``x``
+        when the caller has it already.
+        """
+        p = x.shape[0]
+        decoded_all = self.decode(x) if decoded is None else decoded
+        groups: dict[tuple[int, ...], list[int]] = {}
+        for i, enc in enumerate(self.encodings):
+            groups.setdefault(enc.directions, []).append(i)
+        out: list[Any] = [None] * len(self.encodings)
+        for directions, members in groups.items():
+            decoded = [decoded_all[i] for i in members]
+            cp = np.concatenate([d[0] for d in decoded])  # (G*P, pieces, 4, 2), vehicle-major
+            lim = self._limits[members]  # (G, 6)
+            yaw = bool(np.isfinite(lim[:, 4]).any())
+            nodes = search_nodes(self.settings.nodes_per_piece, len(directions))
+            # Conservative curvature: the final plan can then follow this very timing (see
+            # fleetplan.planner.build_plan), so what the search checked is what is driven.
+            grid = discretise(cp, nodes, directions, yaw=yaw)
+            rows = np.repeat(lim, p, axis=0)
+            prof = grid_profile(
+                grid,
+                rows[:, 0],
+                rows[:, 1],
+                rows[:, 2],
+                friction_ellipse=rows[:, 3] > 0,
+                yaw_rate_max=rows[:, 4],
+                curvature_max=rows[:, 5],
+            )
+            for g, i in enumerate(members):
+                sl = slice(g * p, (g + 1) * p)
+                out[i] = (_take(grid, sl), _take(prof, sl), decoded[g][1], decoded[g][2])
+        return out
+
+    def evaluate(self, x: FloatArray) -> Evaluation:
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        p = x.shape[0]
+        self.evaluations += p
+        decoded = self.decode(x)
+        parts = self.profiles(x, decoded)
+        finish = np.stack([d + prof.duration / s for _, prof, d, s in parts], axis=1)  # (P, F)
+        violation = np.zeros(p)
+        cps = [d[0] for d in decoded]
+        for k, ((grid, prof, _, _), spec) in enumerate(zip(parts, self.specs)):
+            # The fine final grid sees curvature peaks between the search nodes: keep a margin.
+            kmax = spec.curvature_max * (1.0 - self.settings.curvature_margin)
+            bad_curv = grid.kappa_max > kmax
+            if np.any(bad_curv):
+                excess = (grid.kappa_max - kmax) / kmax
+                violation += np.where(bad_curv, np.nan_to_num(excess, posinf=INFEASIBLE), 0.0)
+            violation += np.where(np.isfinite(prof.duration), 0.0, INFEASIBLE)
+            violation += 10.0 * np.clip(MIN_REGULARITY - grid.regularity, 0.0, None)
+            if not self.obstacles.empty:
+                # The search polyline cuts curves by up to K ds^2 / 8 between its nodes, the
+                # final samples do not: each segment's bulge, and the margin everywhere.
+                grow = spec.radius + self.settings.margin
+                clr = self.obstacles.clearance(grid.points, grow, cps[k], bulge=grid.sagitta)
+                violation += clr.violation
+        finite = np.where(np.isfinite(finish), finish, np.nan)
+        makespan = finish.max(axis=1)
+        horizon = float(np.nanmax(finite)) if np.any(np.isfinite(finite)) else 0.0
+        if self.traffic is not None:
+            horizon = max(horizon, self.traffic.horizon)
+        closest, min_dist, sep_violation = self._separation(parts, horizon, p)
+        violation += sep_violation
+        if self.settings.kind == "paper":
+            s = self.settings
+            restricted = closest < 0.0
+            k_nd = np.where(restricted, s.k_nd_restricted, s.k_nd_safe)
+            with np.errstate(divide="ignore"):
+                term = np.where(np.isfinite(min_dist), k_nd / np.maximum(min_dist, 1e-6), 0.0)
+            other = violation - sep_violation  # obstacles, curvature: still penalised
+            cost = s.k_t * makespan + term + np.where(other > 0, INFEASIBLE + other, 0.0)
+        else:
+            tie = 1e-3 * finish.mean(axis=1)
+            cost = np.where(violation > 0, INFEASIBLE + violation, makespan + tie)
+        cost = np.where(np.isfinite(cost), cost, 10 * INFEASIBLE)
+        return Evaluation(finish, makespan, closest, min_dist, violation, cost)
+
+    def __call__(self, x: FloatArray) -> FloatArray:
+        return self.evaluate(x).cost
+
+    def _separation(
+        self, parts: list[Any], horizon: float, p: int
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Closest approach minus separation, closest distance, and violation, each ``(P,)``."""
+        dt = self.settings.dt_check
+        closest = np.full(p, np.inf)
+        min_dist = np.full(p, np.inf)
+        violation = np.zeros(p)
+        f = len(self.specs)
+        if (f < 2 and self.traffic is None) or horizon <= 0.0:
+            return closest, min_dist, violation
+        k = int(np.ceil(horizon / dt)) + 2
+        times = np.arange(k) * dt
+        tracks = [
+            sample_grid_track(prof, grid.points, grid.sagitta, times, delay, scale)
+            for grid, prof, delay, scale in parts
+        ]
+        pos = [p_ for p_, _ in tracks]  # F x (P, K, 2)
+        sample_dev = [e for _, e in tracks]  # F x (P, K)
+        if f >= 2:
+            dev = [self._interval_deviation(i, sample_dev[i], dt) for i in range(f)]
+            for i in range(f):
+                for j in range(i + 1, f):
+                    dmin = interval_min_distance(pos[i] - pos[j]) - dev[i] - dev[j]  # (P, K-1)
+                    gap = dmin - self.separation[i, j]
+                    self._accumulate(
+                        gap, dmin, dt, self.settings.margin, closest, min_dist, violation
+                    )
+        if self.traffic is not None:
+            self._against_traffic(pos, sample_dev, k, dt, closest, min_dist, violation)
+        return closest, min_dist, violation
+
+    def _interval_deviation(self, i: int, sample_dev: FloatArray, dt: float) -> FloatArray:
+        """Free vehicle ``i``'s deviation bound per particle and sample interval ``(P, K-1)``:
+        the chord deviation between time samples, a dt^2 / 8, and the polyline's deviation from
+        the curve at either end sample (``sample_dev`` ``(P, K)``)."""
+        e = sample_dev
+        return self._a_bound[i] * dt * dt / 8.0 + np.maximum(e[:, :-1], e[:, 1:])
+
+    @staticmethod
+    def _accumulate(
+        gap: FloatArray,
+        dmin: FloatArray,
+        dt: float,
+        margin: float,
+        closest: FloatArray,
+        min_dist: FloatArray,
+        violation: FloatArray,
+    ) -> None:
+        np.minimum(closest, gap.min(axis=-1), out=closest)
+        np.minimum(min_dist, dmin.min(axis=-1), out=min_dist)
+        deficit = np.clip(margin - gap, 0.0, None)
+        violation += deficit.max(axis=-1) + deficit.sum(axis=-1) * dt
+
+    def _against_traffic(
+        self,
+        pos: list[FloatArray],
+        sample_dev: list[FloatArray],
+        k: int,
+        dt: float,
+        closest: FloatArray,
+        min_dist: FloatArray,
+        violation: FloatArray,
+    ) -> None:
+        """Free vehicles against planned ones, with a broad phase over time windows.
+
+        Each window of ``settings.window`` intervals gets a bounding box per trajectory; exact
+        interval distances are computed only for (particle, planned vehicle, window) triples whose
+        boxes come within the required separation.
+        """
+        assert self.traffic is not None
+        w = self.settings.window
+        n_win = int(np.ceil((k - 1) / w))
+        pad = n_win * w + 1 - k
+        need = n_win * w + 1
+        # The planned vehicles do not move between swarm iterations: their padded samples, the
+        # deviation bound of every sample interval and the window boxes are computed once, for
+        # a horizon rounded up (the swarm's horizon changes with every batch), and each batch
+        # uses their first ``need`` samples. Past its last sample a planned vehicle holds still,
+        # so a window's box does not depend on how far the padding goes.
+        cached = self._traffic_cache
+        if cached is None or cached[0].shape[1] < need:
+            cap = int(np.ceil(n_win / TRAFFIC_BLOCK)) * TRAFFIC_BLOCK * w + 1
+            traffic = self.traffic.padded(cap)  # (G, cap, 2)
+            e = self.traffic.padded_deviation(cap)  # (G, cap)
+            t_dev = self.traffic.a_bound[:, None] * dt * dt / 8.0 + np.maximum(e[:, :-1], e[:, 1:])
+            n_cap = (cap - 1) // w
+            # Windows that start at or after a vehicle's ``until`` have nothing to check.
+            present = (np.arange(n_cap) * w)[None, :] < np.asarray(self.traffic.until)[:, None]
+            # Running maximum of the deviation bound: the largest over any first ``need``.
+            t_dev_run = np.maximum.accumulate(t_dev, axis=1)
+            cached = (traffic, t_dev, _window_boxes(traffic, w, n_cap), present, t_dev_run)
+            self._traffic_cache = cached
+        traffic, t_dev, t_win, present, t_dev_run = cached
+        t_dev_max = np.ascontiguousarray(t_dev_run[:, need - 2])
+        fast = kernels.compiled()
+        if fast is None:  # the numpy code below takes whole arrays: cut them to this horizon
+            traffic, t_dev = traffic[:, :need], t_dev[:, : need - 1]
+            t_win, present = t_win[:, :n_win], present[:, :n_win]
+        until = np.asarray(self.traffic.until, dtype=float)
+        for i, cand in enumerate(pos):
+            margin = self.settings.margin
+            if fast is not None:
+                fast.traffic_intervals(
+                    np.ascontiguousarray(cand),
+                    np.ascontiguousarray(sample_dev[i]),
+                    float(self._a_bound[i] * dt * dt / 8.0),
+                    traffic,
+                    t_dev,
+                    t_win,
+                    present,
+                    until,
+                    np.ascontiguousarray(self.traffic.separation[i], dtype=float),
+                    t_dev_max,
+                    margin,
+                    w,
+                    n_win,
+                    dt,
+                    closest,
+                    min_dist,
+                    violation,
+                )
+                continue
+            c_dev = self._interval_deviation(i, sample_dev[i], dt)  # (P, K-1)
+            if pad:
+                cand = np.concatenate([cand, np.repeat(cand[:, -1:], pad, axis=1)], axis=1)
+                # Held at the goal (a node of the path): only the time-chord term remains.
+                hold = np.full((c_dev.shape[0], pad), self._a_bound[i] * dt * dt / 8.0)
+                c_dev = np.concatenate([c_dev, hold], axis=1)
+            # The exact test subtracts both deviation bounds, so the boxes must be compared with
+            # them added, or windows in that band would be skipped.
+            c_dev_max = c_dev.max(axis=1)
+            band = margin + c_dev_max[:, None, None] + t_dev_max[None, :, None] + 1e-9  # (P, G, 1)
+            c_win = _window_boxes(cand, w, n_win)  # (P, n_win, 4)
+            reach = self.traffic.separation[i][None, :, None] + band
+            gap_x = np.maximum(
+                c_win[:, None, :, 0] - t_win[None, :, :, 2],
+                t_win[None, :, :, 0] - c_win[:, None, :, 2],
+            )
+            gap_y = np.maximum(
+                c_win[:, None, :, 1] - t_win[None, :, :, 3],
+                t_win[None, :, :, 1] - c_win[:, None, :, 3],
+            )
+            near = (gap_x < reach) & (gap_y < reach) & present[None]  # (P, G, n_win)
+            pi, gi, wi = np.nonzero(near)
+            if not pi.size:
+                continue
+            steps = wi[:, None] * w + np.arange(w + 1)[None, :]  # (T, w+1)
+            rel = cand[pi[:, None], steps] - traffic[gi[:, None], steps]  # (T, w+1, 2)
+            ints = steps[:, :-1]
+            dmin = (
+                interval_min_distance(rel) - c_dev[pi[:, None], ints] - t_dev[gi[:, None], ints]
+            )  # (T, w)
+            # A window that straddles ``until``: its later intervals are not checked.
+            dmin[ints >= np.asarray(self.traffic.until)[gi][:, None]] = np.inf
+            gap = dmin - self.traffic.separation[i][gi][:, None]
+            deficit = np.clip(margin - gap, 0.0, None)
+            np.minimum.at(closest, pi, gap.min(axis=1))
+            np.minimum.at(min_dist, pi, dmin.min(axis=1))
+            violation += np.bincount(pi, deficit.sum(axis=1) * dt, minlength=violation.size)
+            worst = np.zeros(violation.size)
+            np.maximum.at(worst, pi, deficit.max(axis=1))
+            violation += worst
+
+
+def _take(obj: Any, rows: slice) -> Any:
+    """The same frozen array container restricted to batch ``rows`` (first axis)."""
+    fields = {}
+    for name, value in vars(obj).items():
+        arr = np.asarray(value)
+        per_row = arr.ndim >= 1 and name not in getattr(type(obj), "SHARED_FIELDS", ())
+        fields[name] = value[rows] if per_row else value
+    return type(obj)(**fields)
+
+
+def _window_boxes(pos: FloatArray, w: int, n_win: int) -> FloatArray:
+    """Bounding boxes (xmin, ymin, xmax, ymax) of windows of ``w`` intervals: ``(R, K, 2)`` -> ``(R, n_win, 4)``.
+
+    Window k spans samples k w .. (k + 1) w; offset j of every window is one strided slice, so
+    w + 1 element-wise minima and maxima replace a reduction over a strided axis (4x faster on
+    the CL-CBS fleets' 20 x 1600 samples).
+    """
+    lo = pos[:, 0 : n_win * w : w].copy()  # (R, n_win, 2)
+    hi = lo.copy()
+    for j in range(1, w + 1):
+        s = pos[:, j : n_win * w + 1 : w][:, :n_win]
+        np.minimum(lo, s, out=lo)
+        np.maximum(hi, s, out=hi)
+    return np.concatenate([lo, hi], axis=-1)

@@ -1,0 +1,448 @@
+"""Tests of fleetplan.io.clcbs: CL-CBS instances in, CL-CBS schedules out, and their CLI."""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import itertools
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+
+from fleetplan.cli import app as cli
+from fleetplan.io.clcbs import (
+    CLCBS_DEFAULTS,
+    convert_clcbs,
+    export_schedule,
+    heading_from_yaw,
+    is_clcbs,
+    load_scenario,
+    schedule_dict,
+    yaw_from_heading,
+)
+from fleetplan.cli.extra import clcbs_kwargs, clcbs_options, scenario_from_args
+from fleetplan.model.result import Plan, Samples, VehicleTrajectory
+from fleetplan.model.scenario import Circle, Scenario, ScenarioError
+
+FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "clcbs"
+EMPTY = FIXTURES / "map_50by50_obst0_agents5_ex0.yaml"
+OBSTACLE = FIXTURES / "map_50by50_obst25_agents5_ex0.yaml"
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def main(argv: list[str]) -> int:
+    """``fleetplan`` in-process, as an exit code.
+
+    The committed cli.main appends the extra commands to ``_EXTRA_COMMANDS`` on every call, so
+    a second call in one process would meet duplicate subparsers: start from an empty list.
+    Argument errors are exit code 2 whether main returns it or argparse raises SystemExit.
+    """
+    cli._EXTRA_COMMANDS.clear()
+    try:
+        return cli.main(argv)
+    except SystemExit as exc:
+        return exc.code if isinstance(exc.code, int) else 2
+
+
+def raw(path: Path) -> dict[str, Any]:
+    return yaml.safe_load(path.read_text(encoding="utf-8"))
+
+
+def instance() -> dict[str, Any]:
+    """A small hand-made CL-CBS instance (every yaw CL-CBS uses, and one placeholder point)."""
+    return {
+        "agents": [
+            {"name": "a0", "start": [5, 5, 0], "goal": [20, 5, 1.57]},
+            {"name": "a1", "start": [5, 15, 1.57], "goal": [20, 15, -1.57]},
+            {"name": "a2", "start": [5, 25, 3.14], "goal": [20, 25, -1.57]},
+        ],
+        "map": {"dimensions": [30, 40], "obstacles": [[12.5, 10.0], [-1, -1]]},
+    }
+
+
+# -- conversion -----------------------------------------------------------------------------------
+def test_fixtures_are_unchanged_clcbs_instances_with_their_licence() -> None:
+    assert (FIXTURES / "LICENSE").read_text(encoding="utf-8").startswith("MIT License")
+    for path in sorted(FIXTURES.glob("*.yaml")):
+        assert is_clcbs(raw(path)), path
+
+
+@pytest.mark.parametrize("path", [EMPTY, OBSTACLE], ids=["empty", "obstacle"])
+def test_fixture_conversion(path: Path) -> None:
+    data = raw(path)
+    doc = convert_clcbs(data, name=path.stem)
+    sc = Scenario.from_dict(doc)
+    W, H = data["map"]["dimensions"]
+    assert sc.name == path.stem
+    assert sc.workspace == (0.0, 0.0, W, H)
+    assert sc.min_separation == 3.6
+    assert sc.ids == tuple(a["name"] for a in data["agents"])
+    lim = sc.limits
+    assert (lim.v_max, lim.a_t_max, lim.a_r_max) == (2.0, 1.0, 1.0)
+    assert lim.curvature_max == pytest.approx(1 / 3) and lim.allow_reverse
+    for agent, vehicle in zip(data["agents"], sc.vehicles):
+        assert vehicle.radius == 1.8
+        for key in ("start", "goal"):
+            x, y, yaw = agent[key]
+            vx, vy, heading = getattr(vehicle, key)
+            assert (vx, vy) == (x, y)
+            # CL-CBS's car moves along (cos(-yaw), sin(-yaw)): the heading points the same way.
+            assert (math.cos(heading), math.sin(heading)) == pytest.approx(
+                (math.cos(-yaw), math.sin(-yaw)), abs=1e-12
+            )
+            assert -math.pi < heading <= math.pi
+            assert heading == -yaw  # the fixtures' yaws need no wrapping: exact
+    inside = [
+        p for p in data["map"]["obstacles"] if 0 <= p[0] <= W and 0 <= p[1] <= H
+    ]  # the empty maps' placeholder (-1, -1) lies outside and is dropped
+    assert len(sc.obstacles) == len(inside)
+    for obstacle, point in zip(sc.obstacles, inside):
+        assert isinstance(obstacle, Circle)
+        assert obstacle.center == tuple(point) and obstacle.radius == 0.8
+
+
+def test_conversion_details_and_options() -> None:
+    doc = convert_clcbs(instance())
+    assert doc["name"] == "clcbs-30x40-3agents"
+    assert [v["start"][2] for v in doc["vehicles"]] == [0.0, -1.57, -3.14]
+    assert [v["goal"][2] for v in doc["vehicles"]] == [-1.57, 1.57, 1.57]
+    assert doc["obstacles"] == [{"circle": {"center": [12.5, 10.0], "radius": 0.8}}]
+    custom = convert_clcbs(
+        instance(),
+        radius=1.0,
+        min_separation=None,
+        obstacle_radius=0.5,
+        v_max=3.0,
+        a_t_max=0.5,
+        a_r_max=0.25,
+        curvature_max=None,
+        allow_reverse=False,
+        name="mine",
+    )
+    sc = Scenario.from_dict(custom)
+    assert sc.name == "mine" and sc.min_separation is None
+    assert sc.separation(0, 1) == 2.0  # sum of radii when min_separation is None
+    assert {v.radius for v in sc.vehicles} == {1.0}
+    assert sc.obstacles[0].radius == 0.5
+    lim = sc.limits
+    assert (lim.v_max, lim.a_t_max, lim.a_r_max, lim.curvature_max) == (3.0, 0.5, 0.25, None)
+    assert lim.allow_reverse is False
+
+
+def test_input_document_is_not_modified() -> None:
+    data = instance()
+    before = copy.deepcopy(data)
+    convert_clcbs(data)
+    assert data == before
+
+
+def test_heading_wrap() -> None:
+    assert heading_from_yaw(0.0) == 0.0 and math.copysign(1, heading_from_yaw(0.0)) == 1
+    assert heading_from_yaw(math.pi) == math.pi  # -pi is outside (-pi, pi]
+    assert heading_from_yaw(-math.pi) == math.pi
+    assert heading_from_yaw(4.0) == pytest.approx(2 * math.pi - 4.0)
+    assert heading_from_yaw(-7.0) == pytest.approx(7.0 - 2 * math.pi)
+    headings = np.linspace(-10, 10, 101)
+    yaw = yaw_from_heading(headings)
+    assert np.all((yaw > -math.pi) & (yaw <= math.pi))
+    assert np.allclose(np.exp(1j * yaw), np.exp(-1j * headings))
+
+
+def _set(doc: dict[str, Any], path: tuple[Any, ...], value: Any) -> dict[str, Any]:
+    target: Any = doc
+    for part in path[:-1]:
+        target = target[part]
+    if value is _DELETE:
+        del target[path[-1]]
+    else:
+        target[path[-1]] = value
+    return doc
+
+
+_DELETE = object()
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "field", "reason"),
+    [
+        (("agents", 2, "start"), [1, 2], "agents[2].start", "must be [x, y, yaw]"),
+        (("agents", 2, "start"), [1, 2, "0"], "agents[2].start", "must be [x, y, yaw]"),
+        (("agents", 1, "goal"), [1, 2, True], "agents[1].goal", "must be [x, y, yaw]"),
+        (("agents", 1, "goal"), [1, 2, float("nan")], "agents[1].goal", "must be [x, y, yaw]"),
+        (("agents", 0, "goal"), _DELETE, "agents[0].goal", "required"),
+        (("agents", 0, "name"), "", "agents[0].name", "must be a non-empty string"),
+        (("agents", 0, "name"), 7, "agents[0].name", "must be a non-empty string"),
+        (("agents", 2, "name"), "a0", "agents[2].name", "duplicate name 'a0' (also agents[0])"),
+        (("agents", 1, "speed"), 3, "agents[1].speed", "unknown key"),
+        (("agents", 1), "a1", "agents[1]", "must be a mapping {name, start, goal}"),
+        (("agents",), [], "agents", "must be a non-empty list of {name, start, goal}"),
+        (("agents",), None, "agents", "must be a non-empty list of {name, start, goal}"),
+        (("map", "dimensions"), [50], "map.dimensions", "must be [W, H] with W > 0 and H > 0"),
+        (("map", "dimensions"), [50, 0], "map.dimensions", "must be [W, H] with W > 0 and H > 0"),
+        (("map", "dimensions"), "50x50", "map.dimensions", "must be [W, H] with W > 0 and H > 0"),
+        (("map", "dimensions"), _DELETE, "map.dimensions", "required"),
+        (("map", "obstacles", 1), [1, 2, 3], "map.obstacles[1]", "must be [x, y]"),
+        (("map", "obstacles"), {"a": 1}, "map.obstacles", "must be a list of [x, y]"),
+        (("map", "size"), 3, "map.size", "unknown key"),
+        (("map",), [50, 50], "map", "must be a mapping with dimensions and obstacles"),
+        (("schedule",), {}, "schedule", "unknown key (a CL-CBS instance has agents and map)"),
+    ],
+)
+def test_malformed_instances_name_the_field(
+    path: tuple[Any, ...], value: Any, field: str, reason: str
+) -> None:
+    doc = _set(instance(), path, value)
+    with pytest.raises(ScenarioError) as info:
+        convert_clcbs(doc)
+    assert (info.value.field, info.value.reason) == (field, reason)
+    # The scenario loader reports the same error through its hook.
+    with pytest.raises(ScenarioError) as again:
+        Scenario.from_dict(doc)
+    assert str(again.value) == str(info.value)
+
+
+def test_obstacles_may_be_null_as_in_yaml() -> None:
+    doc = _set(instance(), ("map", "obstacles"), None)
+    assert convert_clcbs(doc)["obstacles"] == []
+    del doc["map"]["obstacles"]
+    assert convert_clcbs(doc)["obstacles"] == []
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"radius": -1.0}, "radius: must be >= 0"),
+        ({"v_max": 0.0}, "v_max: must be > 0"),
+        ({"curvature_max": float("inf")}, "curvature_max: must be a finite number"),
+        ({"a_t_max": "1"}, "a_t_max: must be a finite number"),
+        ({"obstacle_radius": None}, "obstacle_radius: must be a finite number"),
+        ({"name": " "}, "name: must be a non-empty string"),
+    ],
+)
+def test_bad_options(kwargs: dict[str, Any], message: str) -> None:
+    with pytest.raises(ValueError, match="^" + message.replace("(", r"\(")):
+        convert_clcbs(instance(), **kwargs)
+    with pytest.raises(TypeError, match="allow_reverse"):
+        convert_clcbs(instance(), allow_reverse=1)  # type: ignore[arg-type]
+
+
+def test_from_file_goes_through_the_hook() -> None:
+    sc = Scenario.from_file(OBSTACLE)
+    # Named after the file as load_scenario names it: a plan made by `fleetplan plan` must match
+    # the scenario that `fleetplan verify` reads from the same file.
+    assert sc.name == OBSTACLE.stem == load_scenario(OBSTACLE).name
+    assert len(sc.vehicles) == 5 and len(sc.obstacles) == 25
+    assert sc.vehicles[1].start == (24.0, 44.0, -1.57)
+    assert Scenario.from_dict(raw(OBSTACLE)).name == "clcbs-50x50-5agents"  # no file, no stem
+
+
+def test_cli_plan_then_verify_a_clcbs_instance(tmp_path: Path) -> None:
+    """`fleetplan plan INSTANCE` then `fleetplan verify INSTANCE RESULT` agree on the scenario
+    (they once named it differently, and verify failed every CL-CBS plan)."""
+    out = tmp_path / "r.json"
+    assert main(["plan", str(EMPTY), "--out", str(out), "--time-limit", "20", "-q"]) == 0
+    assert main(["verify", str(EMPTY), str(out), "-q"]) == 0
+
+
+def test_load_scenario_names_after_the_file_and_speaks_of_agents(tmp_path: Path) -> None:
+    sc = load_scenario(EMPTY)
+    assert sc.name == EMPTY.stem and len(sc.obstacles) == 0
+    assert load_scenario(EMPTY, radius=1.0).vehicles[0].radius == 1.0
+    # A disc of 2.5 m around agent1's start (48, 47) reaches past x = 50; the message names the
+    # agent in the instance's own terms.
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(EMPTY, radius=2.5)
+    assert info.value.field == "agents[1].start"
+    assert info.value.reason.startswith("disc leaves workspace [0, 0, 50, 50]")
+    plain = ROOT / "examples" / "scenarios" / "paper.yaml"
+    assert load_scenario(plain) == Scenario.from_file(plain)
+    with pytest.raises(ScenarioError, match="not a CL-CBS instance, so radius cannot apply"):
+        load_scenario(plain, radius=1.0)
+
+
+def test_every_shared_benchmark_start_fits_with_the_defaults() -> None:
+    """The README's measured facts leave room for the default discs (spot check of 3 files)."""
+    for path in sorted(FIXTURES.glob("*.yaml")):
+        sc = load_scenario(path)
+        assert sc.vehicles and sc.workspace == (0.0, 0.0, 50.0, 50.0)
+
+
+# -- CLI: convert, and the options plan uses ------------------------------------------------------
+def test_cli_convert_writes_a_scenario_that_loads(tmp_path: Path) -> None:
+    out = tmp_path / "scenario.yaml"
+    assert main(["convert", str(OBSTACLE), "-o", str(out), "-q"]) == 0
+    sc = Scenario.from_file(out)
+    assert sc == Scenario.from_dict(convert_clcbs(raw(OBSTACLE), name=OBSTACLE.stem))
+    assert "start: [21.0, 2.0, 0.0]" in out.read_text(encoding="utf-8")  # poses on one line
+
+    out_json = tmp_path / "scenario.json"
+    args = ["convert", str(EMPTY), "-o", str(out_json), "-q", "--radius", "1.5"]
+    args += ["--min-separation", "3.5", "--obstacle-radius", "1", "--v-max", "3"]
+    args += ["--a-t-max", "0.5", "--a-r-max", "0.75", "--turning-radius", "4", "--no-reverse"]
+    assert main(args) == 0
+    sc = Scenario.from_file(out_json)
+    assert sc.vehicles[0].radius == 1.5 and sc.min_separation == 3.5
+    assert (sc.limits.v_max, sc.limits.a_t_max, sc.limits.a_r_max) == (3.0, 0.5, 0.75)
+    assert sc.limits.curvature_max == 0.25 and sc.limits.allow_reverse is False
+
+
+def test_cli_convert_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "s.yaml"
+    assert main(["convert", str(EMPTY), "-o", str(out), "--radius", "2.5"]) == 2
+    assert "agents[1].start: disc leaves workspace" in capsys.readouterr().err
+    assert not out.exists()  # nothing written for an instance that would not load
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(_set(instance(), ("agents", 1, "start"), [0, 0])))
+    assert main(["convert", str(bad), "-o", str(out)]) == 2
+    assert "agents[1].start: must be [x, y, yaw]" in capsys.readouterr().err
+    plain = ROOT / "examples" / "scenarios" / "paper.yaml"
+    assert main(["convert", str(plain), "-o", str(out)]) == 2
+    assert "not a CL-CBS instance" in capsys.readouterr().err
+    assert main(["convert", str(EMPTY), "-o", str(tmp_path)]) == 2
+    assert not out.exists()
+    assert main(["convert", str(EMPTY), "-o", str(out), "--v-max", "-1"]) == 2
+    assert "--v-max" in capsys.readouterr().err and not out.exists()
+
+
+def test_clcbs_options_for_plan() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("scenario")
+    clcbs_options(parser)
+    args = parser.parse_args([str(EMPTY)])
+    assert clcbs_kwargs(args) == {}  # nothing given: the library's defaults apply
+    sc = scenario_from_args(args.scenario, args, {"method": None, "particles": 12})
+    assert sc.name == EMPTY.stem and sc.planner.particles == 12
+    assert sc.limits.curvature_max == pytest.approx(CLCBS_DEFAULTS["curvature_max"])
+    args = parser.parse_args([str(EMPTY), "--radius", "0", "--turning-radius", "2", "--no-reverse"])
+    assert clcbs_kwargs(args) == {"radius": 0.0, "curvature_max": 0.5, "allow_reverse": False}
+    assert scenario_from_args(args.scenario, args).vehicles[0].radius == 0.0
+
+
+# -- schedules ------------------------------------------------------------------------------------
+def synthetic_plan(dt: float = 0.01, duration: float = 2.0) -> Plan:
+    """Two vehicles on a common grid, headings sweeping through +-pi."""
+    t = np.linspace(0.0, duration, round(duration / dt) + 1)
+    vehicles = []
+    for k, sweep in enumerate((np.linspace(-math.pi, math.pi, t.size), np.full(t.size, 0.3))):
+        zeros = np.zeros_like(t)
+        samples = Samples(t=t, x=t + k, y=2 * t, heading=sweep, v=zeros, a_t=zeros, a_r=zeros)
+        vehicles.append(
+            VehicleTrajectory(
+                id=f"agent{k}",
+                finish_time=duration - k * 0.5,
+                segments=np.zeros((1, 4, 2)),
+                samples=samples,
+            )
+        )
+    return Plan(
+        scenario="synthetic",
+        feasible=True,
+        makespan=duration,
+        min_separation=1.0,
+        dt=dt,
+        vehicles=tuple(vehicles),
+        planner={"wall_time_s": 0.25},
+    )
+
+
+def test_schedule_round_trip(tmp_path: Path) -> None:
+    plan = synthetic_plan()
+    path = export_schedule(plan, tmp_path / "out" / "schedule.yaml")
+    data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    assert data["statistics"] == {"cost": 2.0 + 1.5, "makespan": 2.0, "runtime": 0.25}
+    assert list(data["schedule"]) == ["agent0", "agent1"]
+    for vehicle in plan.vehicles:
+        rows = data["schedule"][vehicle.id]
+        assert all(set(r) == {"x", "y", "yaw", "t"} for r in rows)
+        t = np.array([r["t"] for r in rows])
+        assert t[0] == 0.0 and t[-1] == plan.makespan  # both ends kept
+        assert np.all(np.diff(t) >= 0.1 - 1e-9) and np.all(np.diff(t) <= 0.1 + 1e-9)  # 10 Hz
+        index = np.searchsorted(vehicle.samples.t, t)
+        assert np.array_equal(vehicle.samples.t[index], t)
+        assert [r["x"] for r in rows] == pytest.approx(vehicle.samples.x[index])
+        assert [r["y"] for r in rows] == pytest.approx(vehicle.samples.y[index])
+        yaw = np.array([r["yaw"] for r in rows])
+        heading = vehicle.samples.heading[index]
+        assert np.all((yaw > -math.pi) & (yaw <= math.pi))
+        # yaw = -heading (mod 2 pi); exact where no wrapping is needed.
+        assert np.allclose(np.exp(1j * yaw), np.exp(-1j * heading), atol=1e-12)
+        plain = np.abs(heading) < math.pi
+        assert np.array_equal(yaw[plain], -heading[plain])
+        # Back through the importer's convention: heading_from_yaw inverts yaw_from_heading.
+        back = np.array([heading_from_yaw(w) for w in yaw])
+        assert np.allclose(np.exp(1j * back), np.exp(1j * heading), atol=1e-12)
+
+
+def test_schedule_keeps_coarse_grids_and_checks_rate() -> None:
+    coarse = synthetic_plan(dt=0.25, duration=1.0)
+    times = [r["t"] for r in schedule_dict(coarse)["schedule"]["agent0"]]
+    assert times == [0.0, 0.25, 0.5, 0.75, 1.0]  # already below 10 Hz: every sample kept
+    assert len(schedule_dict(synthetic_plan(), rate_hz=2.0)["schedule"]["agent1"]) == 5
+    with pytest.raises(ValueError, match="rate_hz"):
+        schedule_dict(coarse, rate_hz=0.0)
+
+
+def test_cli_export_schedule(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from fleetplan.planner import plan as run_plan
+
+    scenario = tmp_path / "pair.yaml"
+    scenario.write_text(
+        yaml.safe_dump(
+            {
+                "name": "pair",
+                "workspace": [0, 0, 10, 10],
+                "limits": {"v_max": 1.0, "a_t_max": 1.0, "a_r_max": 1.0},
+                "vehicles": [
+                    {"id": "agent0", "start": [1, 2, 0], "goal": [8, 2, 0], "radius": 0.3},
+                    {
+                        "id": "agent1",
+                        "start": [8, 6, math.pi],
+                        "goal": [1, 6, math.pi],
+                        "radius": 0.3,
+                    },
+                ],
+                "planner": {"particles": 8, "iterations": 5},
+            }
+        )
+    )
+    result = run_plan(Scenario.from_file(scenario), seed=0)
+    result.to_json(tmp_path / "result.json")
+    out = tmp_path / "schedule.yaml"
+    assert (
+        main(["export-schedule", str(scenario), str(tmp_path / "result.json"), "-o", str(out)]) == 0
+    )
+    data = yaml.safe_load(out.read_text(encoding="utf-8"))
+    first = data["schedule"]["agent1"][0]
+    assert (first["x"], first["y"], first["t"]) == pytest.approx((8.0, 6.0, 0.0))
+    assert abs(first["yaw"]) == pytest.approx(math.pi)  # heading pi: yaw -pi, wrapped to pi
+    assert data["statistics"]["makespan"] == pytest.approx(result.makespan)
+    # A result of another scenario is refused.
+    other = tmp_path / "other.yaml"
+    other.write_text(scenario.read_text().replace("agent1", "agent9"))
+    capsys.readouterr()
+    assert main(["export-schedule", str(other), str(tmp_path / "result.json"), "-o", str(out)]) == 2
+    assert "do not match" in capsys.readouterr().err
+
+
+def test_a_car_boxed_in_at_its_goal_is_planned_and_verified(tmp_path: Path) -> None:
+    """CL-CBS map100by100 agents50 ex1's agent27 on a small map: its goal faces a point obstacle
+    0.16 m clear of the 1.8 m disc, with the map edge 0.2 m behind (every arc from it blocked
+    within 0.2 m). It used to be the one vehicle of that set with no route at all; the route now
+    shuffles into the pocket, and the plan is feasible and verified."""
+    instance = tmp_path / "pocket.yaml"
+    instance.write_text(
+        "map: {dimensions: [20, 10], obstacles: [[9.82, 5.25]]}\n"
+        "agents:\n  - {name: a, start: [4, 3, 0], goal: [10, 8, 1.5708]}\n"
+    )
+    out = tmp_path / "r.json"
+    assert main(["plan", str(instance), "--out", str(out), "--time-limit", "30", "-q"]) == 0
+    assert main(["verify", str(instance), str(out), "-q"]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["feasible"]
+    directions = doc["vehicles"][0]["directions"]
+    assert sum(a != b for a, b in itertools.pairwise(directions)) >= 4  # the shuffles
