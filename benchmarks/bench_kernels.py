@@ -30,11 +30,11 @@ from typing import Any
 import numpy as np
 
 from fleetplan import kernels
-from fleetplan.search.cost import CostSettings, FleetCost, Traffic, VehicleSpec, search_nodes
-from fleetplan.geometry.encoding import VehicleEncoding
 from fleetplan.geometry.bezier import discretise
+from fleetplan.geometry.encoding import VehicleEncoding
 from fleetplan.geometry.obstacles import ObstacleField
 from fleetplan.motion.profile import grid_profile, sample_grid_track
+from fleetplan.search.cost import CostSettings, FleetCost, Traffic, VehicleSpec, search_nodes
 
 ROOT = Path(__file__).resolve().parent.parent
 #: The committed 5-vehicle obstacle instance, when ../shared is not there.

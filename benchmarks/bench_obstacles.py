@@ -27,8 +27,8 @@ SCENES = ("round-obstacle", "shelf-aisle", "mixed-yard")
 
 
 def run_scene(name: str, seeds: list[int]) -> list[dict]:
-    from fleetplan.planner import plan
     from fleetplan.model.scenario import Scenario
+    from fleetplan.planner import plan
     from fleetplan.verification.judge import verify
 
     sc = Scenario.from_file(SCENARIOS / f"{name}.yaml")

@@ -26,8 +26,8 @@ from collections.abc import Callable
 import numpy as np
 
 from fleetplan.geometry.bezier import CubicBezier, control_points_from_poses, discretise
-from fleetplan.motion.profile import grid_profile, time_optimal_profile
 from fleetplan.model.scenario import Limits
+from fleetplan.motion.profile import grid_profile, time_optimal_profile
 
 V_MAX, A_T, A_R = 2.0, 2.0, 2.0
 

@@ -52,8 +52,8 @@ FIELDS = (
 def run_one(n: int, seed: int, time_limit: float) -> dict:
     """Plan and verify one random scene; returns one CSV row."""
     from fleetplan.model.generate import generate
-    from fleetplan.planner import plan
     from fleetplan.model.scenario import Scenario
+    from fleetplan.planner import plan
     from fleetplan.verification.judge import verify
 
     sc = Scenario.from_dict(generate("random", n, seed=seed))

@@ -17,8 +17,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from fleetplan.io.clcbs import load_scenario
 from fleetplan.geometry.obstacles import ObstacleField
+from fleetplan.io.clcbs import load_scenario
 from fleetplan.routing.via import boxed_in
 
 SETS = [

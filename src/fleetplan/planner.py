@@ -24,6 +24,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from fleetplan.geometry.bezier import BezierPath, PathGrid, discretise
+from fleetplan.geometry.encoding import VehicleEncoding
+from fleetplan.geometry.obstacles import ObstacleField
+from fleetplan.model.result import Plan, Samples, VehicleTrajectory, Violation
+from fleetplan.motion.profile import (
+    VelocityProfile,
+    fine_nodes_per_piece,
+    profile_on_grid,
+    time_optimal_profile,
+)
 from fleetplan.search.cost import (
     CostSettings,
     FleetCost,
@@ -32,16 +42,6 @@ from fleetplan.search.cost import (
     interval_min_distance,
     search_nodes,
 )
-from fleetplan.geometry.encoding import VehicleEncoding
-from fleetplan.geometry.bezier import BezierPath, PathGrid, discretise
-from fleetplan.geometry.obstacles import ObstacleField
-from fleetplan.motion.profile import (
-    VelocityProfile,
-    fine_nodes_per_piece,
-    profile_on_grid,
-    time_optimal_profile,
-)
-from fleetplan.model.result import Plan, Samples, VehicleTrajectory, Violation
 from fleetplan.search.swarm import SwarmSettings, minimise
 
 log = logging.getLogger(__name__)

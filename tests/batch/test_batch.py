@@ -16,7 +16,6 @@ import pytest
 import yaml
 
 from fleetplan.batch import runner as batch
-from fleetplan.cli import app as cli
 from fleetplan.batch.runner import (
     COLUMNS,
     BatchError,
@@ -29,6 +28,7 @@ from fleetplan.batch.runner import (
     summarise,
     summarise_rows,
 )
+from fleetplan.cli import app as cli
 from fleetplan.model.result import Plan
 
 distributed = pytest.importorskip("distributed")

@@ -19,9 +19,9 @@ import pytest
 import yaml
 from conftest import EXAMPLES
 
-from fleetplan.planner import plan
 from fleetplan.model.result import SAMPLE_FIELDS, Plan
 from fleetplan.model.scenario import Scenario, ScenarioError
+from fleetplan.planner import plan
 from fleetplan.verification.judge import verify
 
 PI = math.pi

@@ -16,7 +16,7 @@ import pytest
 import fleetplan
 
 sys.path.insert(0, str(Path(__file__).parent / "golden"))
-from record import scenes  # noqa: E402
+from record import scenes
 
 GOLDEN = json.loads((Path(__file__).parent / "golden" / "golden.json").read_text("utf-8"))
 SCENES = scenes()

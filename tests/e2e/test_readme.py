@@ -118,7 +118,9 @@ def test_walkthrough_python_block(tmp_path: Path) -> None:
 
 
 def test_fleetplan_verify_is_the_function_after_importing_the_submodule() -> None:
-    code = "import fleetplan.verification.judge\nimport fleetplan\nprint(callable(fleetplan.verify))\n"
+    code = (
+        "import fleetplan.verification.judge\nimport fleetplan\nprint(callable(fleetplan.verify))\n"
+    )
     proc = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False
     )

@@ -18,9 +18,9 @@ import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from fleetplan.search.cost import FleetCost, VehicleSpec
 from fleetplan.geometry.bezier import CubicBezier
 from fleetplan.geometry.obstacles import ObstacleField
+from fleetplan.model.scenario import Scenario
 from fleetplan.planner import SearchContext, plan, solo_optimum
 from fleetplan.routing.via import (
     BOXED_TRAVEL_M,
@@ -33,7 +33,7 @@ from fleetplan.routing.via import (
     initial_encodings,
     tangent_via_points,
 )
-from fleetplan.model.scenario import Scenario
+from fleetplan.search.cost import FleetCost, VehicleSpec
 from fleetplan.verification.judge import verify
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "examples" / "scenarios"

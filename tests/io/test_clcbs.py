@@ -15,6 +15,7 @@ import pytest
 import yaml
 
 from fleetplan.cli import app as cli
+from fleetplan.cli.extra import clcbs_kwargs, clcbs_options, scenario_from_args
 from fleetplan.io.clcbs import (
     CLCBS_DEFAULTS,
     convert_clcbs,
@@ -25,7 +26,6 @@ from fleetplan.io.clcbs import (
     schedule_dict,
     yaw_from_heading,
 )
-from fleetplan.cli.extra import clcbs_kwargs, clcbs_options, scenario_from_args
 from fleetplan.model.result import Plan, Samples, VehicleTrajectory
 from fleetplan.model.scenario import Circle, Scenario, ScenarioError
 

@@ -18,12 +18,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fleetplan import kernels
-from fleetplan.search import cost
-from fleetplan.search.cost import CostSettings, FleetCost, Traffic, VehicleSpec
-from fleetplan.geometry.encoding import VehicleEncoding
 from fleetplan.geometry.bezier import discretise
+from fleetplan.geometry.encoding import VehicleEncoding
 from fleetplan.geometry.obstacles import ObstacleField
 from fleetplan.motion.profile import grid_profile, sample_grid_track
+from fleetplan.search import cost
+from fleetplan.search.cost import CostSettings, FleetCost, Traffic, VehicleSpec
 
 pytestmark = pytest.mark.skipif(kernels.compiled() is None, reason="numba not available")
 

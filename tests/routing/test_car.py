@@ -18,6 +18,8 @@ import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from fleetplan.geometry.bezier import CubicBezier
+from fleetplan.geometry.obstacles import ObstacleField
 from fleetplan.routing.car import carpath
 from fleetplan.routing.car.carpath import (
     CarRoute,
@@ -27,8 +29,6 @@ from fleetplan.routing.car.carpath import (
     reeds_shepp_length,
     reeds_shepp_path,
 )
-from fleetplan.geometry.bezier import CubicBezier
-from fleetplan.geometry.obstacles import ObstacleField
 
 CLCBS = Path("/work/shared/benchmarks/cl-cbs/map50by50/agents10/obstacle")
 

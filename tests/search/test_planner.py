@@ -14,12 +14,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fleetplan.search.cost import CostSettings, FleetCost, VehicleSpec
 from fleetplan.geometry.obstacles import ObstacleField
-from fleetplan.planner import plan
 from fleetplan.model.result import SAMPLE_FIELDS, load_result
-from fleetplan.routing.via import initial_encodings
 from fleetplan.model.scenario import Scenario
+from fleetplan.planner import plan
+from fleetplan.routing.via import initial_encodings
+from fleetplan.search.cost import CostSettings, FleetCost, VehicleSpec
 from fleetplan.verification.judge import verify
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "examples" / "scenarios"

@@ -13,11 +13,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fleetplan.search.cost import CostSettings, FleetCost, Traffic, VehicleSpec, interval_min_distance
 from fleetplan.geometry.encoding import VehicleEncoding
-from fleetplan.model.generate import generate
 from fleetplan.geometry.obstacles import ObstacleField
+from fleetplan.model.generate import generate
+from fleetplan.model.scenario import Scenario
+from fleetplan.motion.profile import sample_grid_track
 from fleetplan.planner import SearchContext, build_plan, plan, solo_optimum
+from fleetplan.search.cost import (
+    CostSettings,
+    FleetCost,
+    Traffic,
+    VehicleSpec,
+    interval_min_distance,
+)
 from fleetplan.search.prioritized import (
     _finish,
     _reorder,
@@ -27,8 +35,6 @@ from fleetplan.search.prioritized import (
     prioritized_search,
     priority_order,
 )
-from fleetplan.motion.profile import sample_grid_track
-from fleetplan.model.scenario import Scenario
 from fleetplan.verification.judge import verify
 
 RATIO_TARGET = 1.4

@@ -254,13 +254,13 @@ def test_verifier_imports_nothing_of_what_it_judges():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     loaded = set(json.loads(out.stdout))
     assert loaded <= {
-            "fleetplan",
-            "fleetplan.model",
-            "fleetplan.model.result",
-            "fleetplan.model.scenario",
-            "fleetplan.verification",
-            "fleetplan.verification.judge",
-        }
+        "fleetplan",
+        "fleetplan.model",
+        "fleetplan.model.result",
+        "fleetplan.model.scenario",
+        "fleetplan.verification",
+        "fleetplan.verification.judge",
+    }
 
 
 # --- kinematic violations ---------------------------------------------------------------------

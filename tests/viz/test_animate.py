@@ -18,10 +18,10 @@ from matplotlib import patches as mpatches
 from matplotlib.lines import Line2D
 from PIL import Image
 
-from fleetplan.viz import animate as anim
-from fleetplan.viz.animate import AnimationError, animate, frame_count
 from fleetplan.model.result import Plan, Samples, VehicleTrajectory
 from fleetplan.model.scenario import Scenario
+from fleetplan.viz import animate as anim
+from fleetplan.viz.animate import AnimationError, animate, frame_count
 
 V_MAX, A_MAX, LENGTH, MAKESPAN = 1.0, 0.5, 4.0, 6.0  # trapezoid: 2 s up, 2 s cruise, 2 s down
 FAST = {"fps": 2, "speed": 2.0, "dpi": 30}  # 1 s of plan per frame: 7 frames

@@ -19,9 +19,9 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from fleetplan.viz import plot
 from fleetplan.model.result import Plan, Samples, VehicleTrajectory
 from fleetplan.model.scenario import Scenario
+from fleetplan.viz import plot
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 V_MAX, A_MAX, LENGTH = 1.0, 0.5, 4.0

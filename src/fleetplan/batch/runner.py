@@ -333,8 +333,8 @@ def run_task(task: Task) -> dict[str, Any]:
     row = _empty_row(task)
     try:
         from fleetplan.io.clcbs import load_scenario
-        from fleetplan.planner import plan
         from fleetplan.model.scenario import ScenarioError
+        from fleetplan.planner import plan
 
         try:
             scenario = load_scenario(task.instance)

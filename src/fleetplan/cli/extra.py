@@ -247,7 +247,13 @@ def _batch_arguments(p: argparse.ArgumentParser, *, workers_default: int | None)
 
 
 def _run_batch_command(args: argparse.Namespace, paths: list[str], time_limit: float | None) -> int:
-    from fleetplan.batch.runner import BatchError, parse_seeds, run_batch, summarise_rows, summary_table
+    from fleetplan.batch.runner import (
+        BatchError,
+        parse_seeds,
+        run_batch,
+        summarise_rows,
+        summary_table,
+    )
 
     if args.results_dir is not None and Path(args.results_dir).is_file():
         raise InputError(f"--results-dir {args.results_dir}: is a file, expected a directory")

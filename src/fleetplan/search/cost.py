@@ -39,8 +39,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fleetplan import kernels
-from fleetplan.geometry.encoding import VehicleEncoding
 from fleetplan.geometry.bezier import discretise
+from fleetplan.geometry.encoding import VehicleEncoding
 from fleetplan.geometry.obstacles import ObstacleField
 from fleetplan.motion.profile import GridProfile, grid_profile, sample_grid_track
 

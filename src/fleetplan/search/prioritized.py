@@ -37,8 +37,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fleetplan.search.cost import FleetCost, Traffic
 from fleetplan.motion.profile import sample_grid_track
+from fleetplan.search.cost import FleetCost, Traffic
 
 if TYPE_CHECKING:
     from fleetplan.planner import SearchContext

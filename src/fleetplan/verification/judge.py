@@ -236,7 +236,9 @@ def verify(
     if isinstance(plan, dict):
         plan = Plan.from_dict(plan)
     if not isinstance(plan, Plan):
-        raise TypeError(f"plan: expected fleetplan.model.result.Plan or dict, got {type(plan).__name__}")
+        raise TypeError(
+            f"plan: expected fleetplan.model.result.Plan or dict, got {type(plan).__name__}"
+        )
     for label, value in (("rel_tol", rel_tol), ("pos_tol", pos_tol), ("pos_noise", pos_noise)):
         if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
             raise ValueError(f"{label}: expected a finite number >= 0, got {value!r}")

@@ -32,6 +32,7 @@ from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from fleetplan.model.result import Plan, atomic_path
 from fleetplan.viz.plot import (
     _arrow_length,
     _draw_environment,
@@ -41,7 +42,6 @@ from fleetplan.viz.plot import (
     _separation_matrix,
     plan_title,
 )
-from fleetplan.model.result import Plan, atomic_path
 
 if TYPE_CHECKING:
     from fleetplan.model.scenario import Scenario
