@@ -15,15 +15,48 @@ numba; :func:`compiled` does, on first use.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
+from collections.abc import Callable
 from functools import cache
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+
+
+#: Returned by a compiled twin that cannot take this call (an option only numpy has).
+FALLBACK = object()
+
+
+def dispatch(
+    compiled_twin: Callable[..., Any],
+) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """The one place that chooses numba or numpy: decorates a numpy reference function.
+
+    A call runs ``compiled_twin(kernels, *args, **kwargs)`` (``kernels``: the namespace of
+    :func:`compiled`) when the kernels are compiled, unless it returns :data:`FALLBACK`; else the
+    numpy reference, which stays reachable as ``.reference`` for the tests that compare the two.
+    """
+
+    def wrap(reference: Callable[..., Any]) -> Callable[..., Any]:
+        @functools.wraps(reference)
+        def choose(*args: Any, **kwargs: Any) -> Any:
+            fast = compiled()
+            if fast is not None:
+                out = compiled_twin(fast, *args, **kwargs)
+                if out is not FALLBACK:
+                    return out
+            return reference(*args, **kwargs)
+
+        choose.reference = reference  # type: ignore[attr-defined]
+        return choose
+
+    return wrap
 
 
 #: Scalar helpers the kernels call: compiled first, so that the kernels call compiled code.
