@@ -1,4 +1,5 @@
-"""Tests of fleetplan.io.clcbs: CL-CBS instances in, CL-CBS schedules out, and their CLI."""
+"""Tests of fleetplan.io.clcbs: CL-CBS instances in (through the one loader too), and the CLI
+commands that read them."""
 
 from __future__ import annotations
 
@@ -14,19 +15,19 @@ import numpy as np
 import pytest
 import yaml
 
-from fleetplan.cli import app as cli
-from fleetplan.cli.extra import clcbs_kwargs, clcbs_options, scenario_from_args
+import fleetplan
+from fleetplan.cli import main as cli_main
+from fleetplan.cli.clcbs import scenario_from_args
+from fleetplan.cli.parser import clcbs_kwargs, clcbs_options
 from fleetplan.io.clcbs import (
     CLCBS_DEFAULTS,
     convert_clcbs,
-    export_schedule,
     heading_from_yaw,
+    in_instance_terms,
     is_clcbs,
-    load_scenario,
-    schedule_dict,
+    read_instance,
     yaw_from_heading,
 )
-from fleetplan.model.result import Plan, Samples, VehicleTrajectory
 from fleetplan.model.scenario import Circle, Scenario, ScenarioError
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "clcbs"
@@ -36,15 +37,10 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def main(argv: list[str]) -> int:
-    """``fleetplan`` in-process, as an exit code.
-
-    The committed cli.main appends the extra commands to ``_EXTRA_COMMANDS`` on every call, so
-    a second call in one process would meet duplicate subparsers: start from an empty list.
-    Argument errors are exit code 2 whether main returns it or argparse raises SystemExit.
-    """
-    cli._EXTRA_COMMANDS.clear()
+    """``fleetplan`` in-process, as an exit code (argument errors are 2 whether main returns
+    it or argparse raises SystemExit)."""
     try:
-        return cli.main(argv)
+        return cli_main(argv)
     except SystemExit as exc:
         return exc.code if isinstance(exc.code, int) else 2
 
@@ -231,11 +227,11 @@ def test_bad_options(kwargs: dict[str, Any], message: str) -> None:
         convert_clcbs(instance(), allow_reverse=1)  # type: ignore[arg-type]
 
 
-def test_from_file_goes_through_the_hook() -> None:
+def test_from_file_reads_instances() -> None:
     sc = Scenario.from_file(OBSTACLE)
-    # Named after the file as load_scenario names it: a plan made by `fleetplan plan` must match
-    # the scenario that `fleetplan verify` reads from the same file.
-    assert sc.name == OBSTACLE.stem == load_scenario(OBSTACLE).name
+    # Named after the file: a plan made by `fleetplan plan` must match the scenario that
+    # `fleetplan verify` reads from the same file.
+    assert sc.name == OBSTACLE.stem == Scenario.from_file(str(OBSTACLE), radius=1.8).name
     assert len(sc.vehicles) == 5 and len(sc.obstacles) == 25
     assert sc.vehicles[1].start == (24.0, 44.0, -1.57)
     assert Scenario.from_dict(raw(OBSTACLE)).name == "clcbs-50x50-5agents"  # no file, no stem
@@ -249,26 +245,26 @@ def test_cli_plan_then_verify_a_clcbs_instance(tmp_path: Path) -> None:
     assert main(["verify", str(EMPTY), str(out), "-q"]) == 0
 
 
-def test_load_scenario_names_after_the_file_and_speaks_of_agents(tmp_path: Path) -> None:
-    sc = load_scenario(EMPTY)
+def test_from_file_names_after_the_file_and_speaks_of_agents(tmp_path: Path) -> None:
+    sc = Scenario.from_file(EMPTY)
     assert sc.name == EMPTY.stem and len(sc.obstacles) == 0
-    assert load_scenario(EMPTY, radius=1.0).vehicles[0].radius == 1.0
+    assert Scenario.from_file(EMPTY, radius=1.0).vehicles[0].radius == 1.0
     # A disc of 2.5 m around agent1's start (48, 47) reaches past x = 50; the message names the
     # agent in the instance's own terms.
     with pytest.raises(ScenarioError) as info:
-        load_scenario(EMPTY, radius=2.5)
+        Scenario.from_file(EMPTY, radius=2.5)
     assert info.value.field == "agents[1].start"
     assert info.value.reason.startswith("disc leaves workspace [0, 0, 50, 50]")
     plain = ROOT / "examples" / "scenarios" / "paper.yaml"
-    assert load_scenario(plain) == Scenario.from_file(plain)
+    assert Scenario.from_file(plain) == Scenario.from_dict(raw(plain))
     with pytest.raises(ScenarioError, match="not a CL-CBS instance, so radius cannot apply"):
-        load_scenario(plain, radius=1.0)
+        Scenario.from_file(plain, radius=1.0)
 
 
 def test_every_shared_benchmark_start_fits_with_the_defaults() -> None:
     """The README's measured facts leave room for the default discs (spot check of 3 files)."""
     for path in sorted(FIXTURES.glob("*.yaml")):
-        sc = load_scenario(path)
+        sc = Scenario.from_file(path)
         assert sc.vehicles and sc.workspace == (0.0, 0.0, 50.0, 50.0)
 
 
@@ -323,112 +319,6 @@ def test_clcbs_options_for_plan() -> None:
     assert scenario_from_args(args.scenario, args).vehicles[0].radius == 0.0
 
 
-# -- schedules ------------------------------------------------------------------------------------
-def synthetic_plan(dt: float = 0.01, duration: float = 2.0) -> Plan:
-    """Two vehicles on a common grid, headings sweeping through +-pi."""
-    t = np.linspace(0.0, duration, round(duration / dt) + 1)
-    vehicles = []
-    for k, sweep in enumerate((np.linspace(-math.pi, math.pi, t.size), np.full(t.size, 0.3))):
-        zeros = np.zeros_like(t)
-        samples = Samples(t=t, x=t + k, y=2 * t, heading=sweep, v=zeros, a_t=zeros, a_r=zeros)
-        vehicles.append(
-            VehicleTrajectory(
-                id=f"agent{k}",
-                finish_time=duration - k * 0.5,
-                segments=np.zeros((1, 4, 2)),
-                samples=samples,
-            )
-        )
-    return Plan(
-        scenario="synthetic",
-        feasible=True,
-        makespan=duration,
-        min_separation=1.0,
-        dt=dt,
-        vehicles=tuple(vehicles),
-        planner={"wall_time_s": 0.25},
-    )
-
-
-def test_schedule_round_trip(tmp_path: Path) -> None:
-    plan = synthetic_plan()
-    path = export_schedule(plan, tmp_path / "out" / "schedule.yaml")
-    data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    assert data["statistics"] == {"cost": 2.0 + 1.5, "makespan": 2.0, "runtime": 0.25}
-    assert list(data["schedule"]) == ["agent0", "agent1"]
-    for vehicle in plan.vehicles:
-        rows = data["schedule"][vehicle.id]
-        assert all(set(r) == {"x", "y", "yaw", "t"} for r in rows)
-        t = np.array([r["t"] for r in rows])
-        assert t[0] == 0.0 and t[-1] == plan.makespan  # both ends kept
-        assert np.all(np.diff(t) >= 0.1 - 1e-9) and np.all(np.diff(t) <= 0.1 + 1e-9)  # 10 Hz
-        index = np.searchsorted(vehicle.samples.t, t)
-        assert np.array_equal(vehicle.samples.t[index], t)
-        assert [r["x"] for r in rows] == pytest.approx(vehicle.samples.x[index])
-        assert [r["y"] for r in rows] == pytest.approx(vehicle.samples.y[index])
-        yaw = np.array([r["yaw"] for r in rows])
-        heading = vehicle.samples.heading[index]
-        assert np.all((yaw > -math.pi) & (yaw <= math.pi))
-        # yaw = -heading (mod 2 pi); exact where no wrapping is needed.
-        assert np.allclose(np.exp(1j * yaw), np.exp(-1j * heading), atol=1e-12)
-        plain = np.abs(heading) < math.pi
-        assert np.array_equal(yaw[plain], -heading[plain])
-        # Back through the importer's convention: heading_from_yaw inverts yaw_from_heading.
-        back = np.array([heading_from_yaw(w) for w in yaw])
-        assert np.allclose(np.exp(1j * back), np.exp(1j * heading), atol=1e-12)
-
-
-def test_schedule_keeps_coarse_grids_and_checks_rate() -> None:
-    coarse = synthetic_plan(dt=0.25, duration=1.0)
-    times = [r["t"] for r in schedule_dict(coarse)["schedule"]["agent0"]]
-    assert times == [0.0, 0.25, 0.5, 0.75, 1.0]  # already below 10 Hz: every sample kept
-    assert len(schedule_dict(synthetic_plan(), rate_hz=2.0)["schedule"]["agent1"]) == 5
-    with pytest.raises(ValueError, match="rate_hz"):
-        schedule_dict(coarse, rate_hz=0.0)
-
-
-def test_cli_export_schedule(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from fleetplan.planner import plan as run_plan
-
-    scenario = tmp_path / "pair.yaml"
-    scenario.write_text(
-        yaml.safe_dump(
-            {
-                "name": "pair",
-                "workspace": [0, 0, 10, 10],
-                "limits": {"v_max": 1.0, "a_t_max": 1.0, "a_r_max": 1.0},
-                "vehicles": [
-                    {"id": "agent0", "start": [1, 2, 0], "goal": [8, 2, 0], "radius": 0.3},
-                    {
-                        "id": "agent1",
-                        "start": [8, 6, math.pi],
-                        "goal": [1, 6, math.pi],
-                        "radius": 0.3,
-                    },
-                ],
-                "planner": {"particles": 8, "iterations": 5},
-            }
-        )
-    )
-    result = run_plan(Scenario.from_file(scenario), seed=0)
-    result.to_json(tmp_path / "result.json")
-    out = tmp_path / "schedule.yaml"
-    assert (
-        main(["export-schedule", str(scenario), str(tmp_path / "result.json"), "-o", str(out)]) == 0
-    )
-    data = yaml.safe_load(out.read_text(encoding="utf-8"))
-    first = data["schedule"]["agent1"][0]
-    assert (first["x"], first["y"], first["t"]) == pytest.approx((8.0, 6.0, 0.0))
-    assert abs(first["yaw"]) == pytest.approx(math.pi)  # heading pi: yaw -pi, wrapped to pi
-    assert data["statistics"]["makespan"] == pytest.approx(result.makespan)
-    # A result of another scenario is refused.
-    other = tmp_path / "other.yaml"
-    other.write_text(scenario.read_text().replace("agent1", "agent9"))
-    capsys.readouterr()
-    assert main(["export-schedule", str(other), str(tmp_path / "result.json"), "-o", str(out)]) == 2
-    assert "do not match" in capsys.readouterr().err
-
-
 def test_a_car_boxed_in_at_its_goal_is_planned_and_verified(tmp_path: Path) -> None:
     """CL-CBS map100by100 agents50 ex1's agent27 on a small map: its goal faces a point obstacle
     0.16 m clear of the 1.8 m disc, with the map edge 0.2 m behind (every arc from it blocked
@@ -446,3 +336,55 @@ def test_a_car_boxed_in_at_its_goal_is_planned_and_verified(tmp_path: Path) -> N
     assert doc["feasible"]
     directions = doc["vehicles"][0]["directions"]
     assert sum(a != b for a, b in itertools.pairwise(directions)) >= 4  # the shuffles
+
+
+# -- the checked instance, and errors in its own words ---------------------------------------------
+def test_read_instance_keeps_the_instance_as_written() -> None:
+    checked = read_instance(instance())
+    assert (checked.width, checked.height) == (30.0, 40.0)
+    assert checked.points == [(12.5, 10.0), (-1.0, -1.0)]  # dropping is the converter's business
+    assert [a.name for a in checked.agents] == ["a0", "a1", "a2"]
+    assert checked.agents[1].start == [5.0, 15.0, 1.57] and checked.agents[2].goal[2] == -1.57
+    # An obstacle entry of ``obstacles:`` with nothing after it is an empty map.
+    empty = _set(instance(), ("map", "obstacles"), None)
+    assert read_instance(empty).points == []
+
+
+def test_a_duplicate_name_is_reported_before_a_bad_pose() -> None:
+    doc = _set(instance(), ("agents", 2, "name"), "a0")
+    doc["agents"][2]["start"] = [1, 2]
+    with pytest.raises(ScenarioError) as info:
+        convert_clcbs(doc)
+    assert str(info.value) == "agents[2].name: duplicate name 'a0' (also agents[0])"
+
+
+def test_errors_of_the_converted_document_speak_of_agents() -> None:
+    err = ScenarioError("vehicles[3].start", "0.5 m from vehicles[10].start, closer than ...")
+    again = in_instance_terms(err)
+    assert str(again) == "agents[3].start: 0.5 m from agents[10].start, closer than ..."
+    untouched = ScenarioError("limits.v_max", "myvehicles[2] stays")  # a whole word only
+    assert str(in_instance_terms(untouched)) == "limits.v_max: myvehicles[2] stays"
+    # The same through the public loader: two agents 2 m apart, closer than 3.6 m.
+    doc = instance()
+    doc["agents"][1]["start"] = [5, 7, 0]
+    with pytest.raises(ScenarioError) as info:
+        Scenario.from_dict(doc)
+    assert str(info.value).startswith("agents[1].start: 2 m from agents[0].start, closer than")
+
+
+def test_a_converted_instance_plans_and_verifies() -> None:
+    """Two agents on parallel lanes 10 m apart, headings through the yaw convention."""
+    doc = {
+        "agents": [
+            {"name": "east", "start": [5, 5, 0], "goal": [25, 5, 0]},
+            {"name": "west", "start": [25, 15, 3.14159], "goal": [5, 15, 3.14159]},
+        ],
+        "map": {"dimensions": [30, 20], "obstacles": None},
+    }
+    sc = Scenario.from_dict(doc).with_planner(particles=8, iterations=5)
+    assert sc.vehicles[1].start[2] == pytest.approx(-3.14159)  # heading = -yaw
+    result = fleetplan.plan(sc, seed=0)
+    report = fleetplan.verify(sc, result)
+    assert result.feasible and report.ok, report
+    # 20 m at v_max 2 m/s and a_t_max 1 m/s^2: 2 s up, 8 s cruise, 2 s down.
+    assert result.makespan == pytest.approx(12.0, abs=1e-2)

@@ -5,9 +5,6 @@ from __future__ import annotations
 import copy
 import json
 import math
-import pickle
-import sys
-import types
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -19,6 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 
+from fleetplan.io.documents import load_document
 from fleetplan.model.scenario import (
     Circle,
     Limits,
@@ -28,7 +26,6 @@ from fleetplan.model.scenario import (
     Scenario,
     ScenarioError,
     Vehicle,
-    load_document,
 )
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -553,20 +550,6 @@ def test_direct_construction_raises_scenario_error() -> None:
         Vehicle(id="v", start=(0, 0, 0), goal=(1, 1, 0), limits={"v_max": -1})
 
 
-def test_scenario_error_forms() -> None:
-    err = ScenarioError("vehicles[1].limits.v_max", "must be > 0")
-    assert (err.field, err.reason, str(err)) == (
-        "vehicles[1].limits.v_max",
-        "must be > 0",
-        "vehicles[1].limits.v_max: must be > 0",
-    )
-    single = ScenarioError("<file>: CL-CBS instances are not supported yet")
-    assert (single.field, single.reason) == ("<file>", "CL-CBS instances are not supported yet")
-    assert "\n" not in str(ScenarioError("a", "two\nlines"))
-    again = pickle.loads(pickle.dumps(err))
-    assert (again.field, again.reason) == (err.field, err.reason)
-
-
 # --------------------------------------------------------------------------------------------
 # Files
 # --------------------------------------------------------------------------------------------
@@ -589,73 +572,23 @@ def test_exponent_floats_are_numbers() -> None:
     assert sc.limits.a_t_max == 1.0 and sc.vehicles[0].radius == 0.2
 
 
-def _file_error(path: Path | str) -> ScenarioError:
-    with pytest.raises(ScenarioError) as info:
-        Scenario.from_file(path)
-    assert "\n" not in str(info.value)
-    return info.value
-
-
-def test_file_problems(tmp_path: Path) -> None:
+def test_file_problems_are_scenario_errors_naming_the_file(tmp_path: Path) -> None:
+    """The reader's errors (tested in tests/io/test_documents.py) reach from_file unchanged."""
     missing = tmp_path / "missing.yaml"
-    err = _file_error(missing)
-    assert err.field == str(missing) and err.reason == "no such file"
+    with pytest.raises(ScenarioError) as info:
+        Scenario.from_file(missing)
+    assert (info.value.field, info.value.reason) == (str(missing), "no such file")
+    with pytest.raises(ScenarioError, match=r"^<text>: empty document$"):
+        Scenario.from_text("")
+    with pytest.raises(ScenarioError, match=r"^<text>: must be a str"):
+        Scenario.from_text(b"name: x")  # type: ignore[arg-type]
 
-    assert "directory" in _file_error(tmp_path).reason
 
-    big = tmp_path / "big.yaml"
-    with big.open("wb") as fh:  # sparse: no 21 MB actually written
-        fh.truncate(21 * 1024 * 1024)
-    assert "larger than 20 MB" in _file_error(big).reason
-
-    latin1 = tmp_path / "latin1.yaml"
-    latin1.write_bytes("name: Gr\u00fcn\n".encode("latin-1"))
-    assert _file_error(latin1).reason == "not valid UTF-8 text"
-
-    broken = tmp_path / "broken.yaml"
-    broken.write_text("name: x\nlimits: {v_max: 2\nvehicles: []\n")
-    reason = _file_error(broken).reason
-    assert reason.startswith("invalid YAML at line 3, column 9"), reason
-
-    tabs = tmp_path / "tabs.yaml"
-    tabs.write_text("name: x\nlimits:\n\tv_max: 2\n")
-    assert "line 3" in _file_error(tabs).reason
-
-    deep = tmp_path / "deep.yaml"
-    deep.write_text("name: " + "[" * 20000 + "]" * 20000)
-    assert "nesting too deep" in _file_error(deep).reason
-
-    top = tmp_path / "list.yaml"
-    top.write_text("- 1\n- 2\n")
-    assert _file_error(top).reason == "top level must be a mapping, got a list"
-
-    empty = tmp_path / "empty.yaml"
-    empty.write_text("# nothing\n")
-    assert _file_error(empty).reason == "empty document"
-
-    garbage = tmp_path / "garbage.yaml"
-    garbage.write_bytes(bytes(range(256)) * 4)
-    assert _file_error(garbage).field == str(garbage)
-
-    control = tmp_path / "control.yaml"
-    control.write_text("name: \x07bell\n")
-    assert _file_error(control).reason.startswith("invalid YAML")
-
-    twice = tmp_path / "two-docs.yaml"
-    twice.write_text("name: a\n---\nname: b\n")
-    assert _file_error(twice).reason.startswith("invalid YAML")
-
-    bad_date = tmp_path / "date.yaml"
-    bad_date.write_text("name: 2024-13-45\n")
-    assert _file_error(bad_date).reason.startswith("invalid YAML")
-
-    unsafe = tmp_path / "unsafe.yaml"
-    unsafe.write_text("name: !!python/object/apply:os.system ['true']\n")
-    assert _file_error(unsafe).reason.startswith("invalid YAML")
-
-    assert _file_error(str(tmp_path / "nul\x00.yaml")).reason.startswith("cannot read file")
-    with pytest.raises(ScenarioError):
-        load_document(42)  # type: ignore[arg-type]
+def test_a_document_listing_vehicles_is_a_scenario_whatever_else_it_holds() -> None:
+    # agents and map make a CL-CBS instance only without vehicles; here they are unknown keys.
+    doc = valid_doc() | {"agents": [], "map": {}}
+    err = error_of(doc)
+    assert err.field == "agents" and err.reason.startswith("unknown key")
 
 
 def test_validation_error_from_file_names_the_field(tmp_path: Path) -> None:
@@ -663,55 +596,9 @@ def test_validation_error_from_file_names_the_field(tmp_path: Path) -> None:
     doc["vehicles"][1]["limits"]["v_max"] = -1
     path = tmp_path / "s.yaml"
     path.write_text(yaml.safe_dump(doc))
-    assert str(_file_error(path)) == "vehicles[1].limits.v_max: must be > 0"
-
-
-def test_from_text_problems() -> None:
-    with pytest.raises(ScenarioError, match=r"^<text>: invalid YAML at line \d+, column \d+: "):
-        Scenario.from_text("name: [")
-    with pytest.raises(ScenarioError, match=r"^<text>: must be a str"):
-        Scenario.from_text(b"name: x")  # type: ignore[arg-type]
-    with pytest.raises(ScenarioError, match=r"^<text>: empty document$"):
-        Scenario.from_text("")
-
-
-# --------------------------------------------------------------------------------------------
-# CL-CBS hook
-# --------------------------------------------------------------------------------------------
-
-
-def test_clcbs_documents_go_to_the_converter(monkeypatch: pytest.MonkeyPatch) -> None:
-    seen: list[dict[str, Any]] = []
-
-    def convert_clcbs(data: dict[str, Any]) -> dict[str, Any]:
-        seen.append(data)
-        return valid_doc()
-
-    module = types.ModuleType("fleetplan.io.clcbs")
-    module.convert_clcbs = convert_clcbs  # type: ignore[attr-defined]
-    monkeypatch.setitem(sys.modules, "fleetplan.io.clcbs", module)
-    instance = {"agents": [{"name": "agent0"}], "map": {"dimensions": [10, 10]}}
-    assert Scenario.from_dict(instance) == Scenario.from_dict(valid_doc())
-    assert seen == [instance]
-
-    def broken(data: dict[str, Any]) -> dict[str, Any]:
-        raise KeyError("start")
-
-    module.convert_clcbs = broken  # type: ignore[attr-defined]
-    with pytest.raises(ScenarioError, match="cannot convert CL-CBS instance"):
-        Scenario.from_dict(instance)
-
-
-def test_clcbs_without_converter(monkeypatch: pytest.MonkeyPatch) -> None:
-    # A None entry in sys.modules makes the import fail as if the module did not exist.
-    monkeypatch.setitem(sys.modules, "fleetplan.io.clcbs", None)
     with pytest.raises(ScenarioError) as info:
-        Scenario.from_dict({"agents": [], "map": {}})
-    assert "CL-CBS" in str(info.value) and "\n" not in str(info.value)
-    # A document that also lists vehicles is a scenario; agents/map are then unknown keys.
-    doc = valid_doc() | {"agents": [], "map": {}}
-    err = error_of(doc)
-    assert err.field == "agents" and err.reason.startswith("unknown key")
+        Scenario.from_file(path)
+    assert str(info.value) == "vehicles[1].limits.v_max: must be > 0"
 
 
 # --------------------------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""CL-CBS benchmark instances as fleetplan scenarios, and plans as CL-CBS schedules.
+"""CL-CBS benchmark instances as fleetplan scenario documents (plain mappings).
 
 CL-CBS (Wen et al., APRIL-ZJU/CL-CBS) publishes multi-vehicle instances of the form::
 
@@ -12,7 +12,8 @@ Conventions translated here:
 
 * **Yaw.** CL-CBS measures yaw clockwise: its car moves along ``(cos(-yaw), sin(-yaw))``. A
   fleetplan heading is counter-clockwise from the x-axis, so ``heading = -yaw``, normalised to
-  ``(-pi, pi]``; exporting a schedule applies the inverse, ``yaw = -heading``.
+  ``(-pi, pi]``; exporting a schedule (:mod:`fleetplan.io.schedule`) applies the inverse,
+  ``yaw = -heading``.
 * **Body.** CL-CBS plans a 2 m x 3 m rectangle; fleetplan plans discs centred on the pose. The
   default radius 1.8 m is the circumradius of the rectangle about its centre, and
   ``min_separation`` 3.6 m lets two such discs touch but not overlap.
@@ -23,34 +24,32 @@ Conventions translated here:
   radius of 3 m becomes ``curvature_max = 1/3`` 1/m, and reverse driving stays allowed.
 
 :func:`convert_clcbs` checks the shape of the CL-CBS document itself (a bad field raises one
-:class:`~fleetplan.model.scenario.ScenarioError` naming it, e.g. ``agents[2].start: must be [x, y,
-yaw]``); the scenario it returns is then validated as any other by
-:meth:`~fleetplan.model.scenario.Scenario.from_dict`, which may still refuse an instance whose discs
-leave the workspace or touch an obstacle.
+:class:`~fleetplan.io.errors.ScenarioError` naming it, e.g. ``agents[2].start: must be [x, y,
+yaw]``); the document it returns is then validated as any other by the model
+(:meth:`fleetplan.model.scenario.Scenario.from_dict`), which may still refuse an instance whose
+discs leave the workspace or touch an obstacle; :func:`in_instance_terms` says so in the
+instance's words.
 """
 
 from __future__ import annotations
 
 import math
-import os
 import re
 from collections.abc import Mapping
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import yaml
 
-from fleetplan.model.result import Plan, atomic_write_text
-from fleetplan.model.scenario import Scenario, ScenarioError, load_document
+from fleetplan.io.errors import ScenarioError
 
 __all__ = [
     "CLCBS_DEFAULTS",
     "convert_clcbs",
-    "export_schedule",
+    "heading_from_yaw",
+    "in_instance_terms",
     "is_clcbs",
-    "load_scenario",
-    "schedule_dict",
+    "yaw_from_heading",
 ]
 
 #: Keyword defaults of :func:`convert_clcbs` (SI units); the CLI shows these in its help.
@@ -65,18 +64,31 @@ CLCBS_DEFAULTS: dict[str, Any] = {
     "allow_reverse": True,  # CL-CBS has reverse motion primitives
 }
 
-#: Most samples per second kept by :func:`export_schedule`.
-SCHEDULE_RATE_HZ = 10.0
+_AGENT_KEYS = ("name", "start", "goal")
 
 
-# --------------------------------------------------------------------------------------------
-# Instance -> scenario
-# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Agent:
+    """One CL-CBS agent: ``start`` and ``goal`` are ``[x m, y m, yaw rad]`` (yaw clockwise)."""
+
+    name: str
+    start: list[float]
+    goal: list[float]
+
+
+@dataclass(frozen=True)
+class Instance:
+    """A checked CL-CBS instance: the map ``[0, width] x [0, height]`` (m) and its points."""
+
+    agents: list[Agent]
+    width: float
+    height: float
+    points: list[tuple[float, float]]
 
 
 def is_clcbs(data: Any) -> bool:
     """Whether a parsed document is a CL-CBS instance (top-level ``agents`` and ``map``, no
-    ``vehicles``): the same rule :meth:`Scenario.from_dict` applies."""
+    ``vehicles``); the rule :func:`fleetplan.io.loader.scenario_document` dispatches on."""
     return (
         isinstance(data, Mapping) and "agents" in data and "map" in data and "vehicles" not in data
     )
@@ -95,7 +107,8 @@ def convert_clcbs(
     allow_reverse: bool = CLCBS_DEFAULTS["allow_reverse"],
     name: str | None = None,
 ) -> dict[str, Any]:
-    """A fleetplan scenario document (the schema of :mod:`fleetplan.model.scenario`) from a CL-CBS one.
+    """A fleetplan scenario document (the schema of :mod:`fleetplan.model.scenario`) from a
+    CL-CBS one.
 
     Vehicles are named by the agents' ``name``; poses ``[x, y, yaw]`` become ``[x, y, heading]``
     with ``heading = -yaw`` in ``(-pi, pi]``; every vehicle is a disc of ``radius`` (m) centred on
@@ -109,60 +122,90 @@ def convert_clcbs(
     (``TypeError`` for ``allow_reverse``) for a bad keyword argument. The returned document is
     not yet validated as a scenario.
     """
-    _check_options(
-        radius=radius,
-        min_separation=min_separation,
-        obstacle_radius=obstacle_radius,
-        v_max=v_max,
-        a_t_max=a_t_max,
-        a_r_max=a_r_max,
-        curvature_max=curvature_max,
-    )
+    options = {
+        "radius": radius,
+        "min_separation": min_separation,
+        "obstacle_radius": obstacle_radius,
+        "v_max": v_max,
+        "a_t_max": a_t_max,
+        "a_r_max": a_r_max,
+        "curvature_max": curvature_max,
+    }
+    _check_options(options, allow_reverse=allow_reverse, name=name)
+    return _document(read_instance(data), options, allow_reverse, name)
+
+
+def _check_options(
+    values: Mapping[str, float | None], *, allow_reverse: Any = True, name: Any = None
+) -> None:
+    """Keyword arguments are the caller's input: check them once, with their own names.
+
+    Raises ``ValueError`` for a bad number or name, ``TypeError`` for a non-bool
+    ``allow_reverse``.
+    """
+    may_be_none = {"min_separation", "curvature_max"}
+    may_be_zero = {"radius", "min_separation"}
+    for key, value in values.items():
+        if value is None and key in may_be_none:
+            continue
+        if not _is_number(value) or not math.isfinite(value):
+            raise ValueError(f"{key}: must be a finite number, got {value!r}")
+        if value < 0 or (value == 0 and key not in may_be_zero):
+            raise ValueError(
+                f"{key}: must be {'>= 0' if key in may_be_zero else '> 0'}, got {value!r}"
+            )
     if not isinstance(allow_reverse, bool):
         raise TypeError(f"allow_reverse: must be True or False, got {allow_reverse!r}")
     if name is not None and (not isinstance(name, str) or not name.strip()):
         raise ValueError(f"name: must be a non-empty string, got {name!r}")
 
-    agents, width, height, points = _read_instance(data)
+
+def _document(
+    instance: Instance, options: Mapping[str, Any], allow_reverse: bool, name: str | None
+) -> dict[str, Any]:
+    """The scenario document of a checked instance (keys in the order the file schema lists)."""
+    width, height = instance.width, instance.height
     if name is None:
-        name = f"clcbs-{_fmt(width)}x{_fmt(height)}-{len(agents)}agents"
+        name = f"clcbs-{_fmt(width)}x{_fmt(height)}-{len(instance.agents)}agents"
+    r_obstacle = float(options["obstacle_radius"])
     # The empty maps list one placeholder point at (-1, -1); a disc wholly outside the
     # workspace can never be touched, so it is left out rather than carried as an obstacle.
     obstacles = [
-        {"circle": {"center": [x, y], "radius": float(obstacle_radius)}}
-        for x, y in points
-        if _disc_meets_box(x, y, float(obstacle_radius), width, height)
+        {"circle": {"center": [x, y], "radius": r_obstacle}}
+        for x, y in instance.points
+        if _disc_meets_box(x, y, r_obstacle, width, height)
     ]
-    limits: dict[str, Any] = {
-        "v_max": float(v_max),
-        "a_t_max": float(a_t_max),
-        "a_r_max": float(a_r_max),
-    }
-    if curvature_max is not None:
-        limits["curvature_max"] = float(curvature_max)
-    limits["allow_reverse"] = allow_reverse
     document: dict[str, Any] = {
         "name": name,
         "description": (
-            f"CL-CBS instance: {_fmt(width)} m x {_fmt(height)} m map, {len(agents)} agents, "
-            f"{len(obstacles)} obstacles (heading = -yaw)"
+            f"CL-CBS instance: {_fmt(width)} m x {_fmt(height)} m map, "
+            f"{len(instance.agents)} agents, {len(obstacles)} obstacles (heading = -yaw)"
         ),
         "workspace": [0.0, 0.0, width, height],
-        "limits": limits,
+        "limits": _limits(options, allow_reverse),
     }
-    if min_separation is not None:
-        document["min_separation"] = float(min_separation)
+    if options["min_separation"] is not None:
+        document["min_separation"] = float(options["min_separation"])
+    radius = float(options["radius"])
     document["vehicles"] = [
         {
-            "id": agent_name,
-            "start": [start[0], start[1], heading_from_yaw(start[2])],
-            "goal": [goal[0], goal[1], heading_from_yaw(goal[2])],
-            "radius": float(radius),
+            "id": agent.name,
+            "start": [agent.start[0], agent.start[1], heading_from_yaw(agent.start[2])],
+            "goal": [agent.goal[0], agent.goal[1], heading_from_yaw(agent.goal[2])],
+            "radius": radius,
         }
-        for agent_name, start, goal in agents
+        for agent in instance.agents
     ]
     document["obstacles"] = obstacles
     return document
+
+
+def _limits(options: Mapping[str, Any], allow_reverse: bool) -> dict[str, Any]:
+    limits: dict[str, Any] = {key: float(options[key]) for key in ("v_max", "a_t_max", "a_r_max")}
+    if options["curvature_max"] is not None:
+        limits["curvature_max"] = float(options["curvature_max"])
+    limits["allow_reverse"] = allow_reverse
+    return limits
 
 
 def _disc_meets_box(x: float, y: float, r: float, width: float, height: float) -> bool:
@@ -172,34 +215,14 @@ def _disc_meets_box(x: float, y: float, r: float, width: float, height: float) -
     return math.hypot(dx, dy) < r
 
 
-def load_scenario(path: str | os.PathLike[str], **options: Any) -> Scenario:
-    """Read a scenario file; a CL-CBS instance is converted with ``options`` and named after the
-    file's stem.
-
-    ``options`` are :func:`convert_clcbs`'s keywords; giving any for a file that is not a CL-CBS
-    instance raises :class:`ScenarioError` (they would silently do nothing). A converted
-    instance that fails the scenario checks names the agent, e.g. ``agents[3].start: disc
-    leaves workspace [0, 0, 50, 50]``.
-    """
-    data = load_document(path)
-    source = os.fsdecode(path)
-    if not is_clcbs(data):
-        if options:
-            given = ", ".join(sorted(options))
-            raise ScenarioError(source, f"not a CL-CBS instance, so {given} cannot apply")
-        return Scenario.from_file(path)
-    options.setdefault("name", Path(path).stem or "clcbs")
-    return scenario_from_clcbs(data, **options)
+def in_instance_terms(err: ScenarioError) -> ScenarioError:
+    """A scenario error of a converted instance in the instance's own words: vehicle i is
+    agent i (``vehicles[3].start`` -> ``agents[3].start``)."""
+    return ScenarioError(_agents_terms(err.field), _agents_terms(err.reason))
 
 
-def scenario_from_clcbs(data: Mapping[str, Any], **options: Any) -> Scenario:
-    """:func:`convert_clcbs` then :meth:`Scenario.from_dict`, errors phrased in CL-CBS terms."""
-    document = convert_clcbs(data, **options)
-    try:
-        return Scenario.from_dict(document)
-    except ScenarioError as exc:
-        # Vehicle i is agent i; say so in the file's own words.
-        raise ScenarioError(_agents_terms(exc.field), _agents_terms(exc.reason)) from None
+def _agents_terms(text: str) -> str:
+    return re.sub(r"\bvehicles\[(\d+)\]", r"agents[\1]", text)
 
 
 def heading_from_yaw(yaw: float) -> float:
@@ -222,23 +245,86 @@ def _wrap(angle: Any) -> Any:
     return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
 
 
-def _agents_terms(text: str) -> str:
-    return re.sub(r"\bvehicles\[(\d+)\]", r"agents[\1]", text)
+# --------------------------------------------------------------------------------------------
+# Checking the instance
+# --------------------------------------------------------------------------------------------
 
 
-def _check_options(**values: float | None) -> None:
-    """Keyword arguments are the caller's input: check them once, with their own names."""
-    may_be_none = {"min_separation", "curvature_max"}
-    may_be_zero = {"radius", "min_separation"}
-    for key, value in values.items():
-        if value is None and key in may_be_none:
-            continue
-        if not _is_number(value) or not math.isfinite(value):
-            raise ValueError(f"{key}: must be a finite number, got {value!r}")
-        if value < 0 or (value == 0 and key not in may_be_zero):
-            raise ValueError(
-                f"{key}: must be {'>= 0' if key in may_be_zero else '> 0'}, got {value!r}"
-            )
+def read_instance(data: Any) -> Instance:
+    """Check the CL-CBS document's shape; the first problem raises :class:`ScenarioError`."""
+    if not isinstance(data, Mapping):
+        raise ScenarioError("<document>", "a CL-CBS instance must be a mapping")
+    unknown = _unknown_keys(data, ("agents", "map"))
+    if unknown:
+        raise ScenarioError(unknown[0], "unknown key (a CL-CBS instance has agents and map)")
+    width, height, points = _read_map(data["map"])
+    return Instance(_read_agents(data["agents"]), width, height, points)
+
+
+def _read_map(cmap: Any) -> tuple[float, float, list[tuple[float, float]]]:
+    """Width (m), height (m) and obstacle points of the ``map`` mapping."""
+    if not isinstance(cmap, Mapping):
+        raise ScenarioError("map", "must be a mapping with dimensions and obstacles")
+    unknown = _unknown_keys(cmap, ("dimensions", "obstacles"))
+    if unknown:
+        raise ScenarioError(f"map.{unknown[0]}", "unknown key")
+    if "dimensions" not in cmap:
+        raise ScenarioError("map.dimensions", "required")
+    dims = _number_list(cmap["dimensions"], 2)
+    if dims is None or not (dims[0] > 0 and dims[1] > 0):
+        raise ScenarioError("map.dimensions", "must be [W, H] with W > 0 and H > 0")
+    return dims[0], dims[1], _read_points(cmap.get("obstacles"))
+
+
+def _read_points(raw: Any) -> list[tuple[float, float]]:
+    if raw is None:  # ``obstacles:`` with nothing after it in the empty maps
+        return []
+    if not isinstance(raw, (list, tuple)):
+        raise ScenarioError("map.obstacles", "must be a list of [x, y]")
+    points: list[tuple[float, float]] = []
+    for k, item in enumerate(raw):
+        xy = _number_list(item, 2)
+        if xy is None:
+            raise ScenarioError(f"map.obstacles[{k}]", "must be [x, y]")
+        points.append((xy[0], xy[1]))
+    return points
+
+
+def _read_agents(raw: Any) -> list[Agent]:
+    if not isinstance(raw, (list, tuple)) or not raw:
+        raise ScenarioError("agents", "must be a non-empty list of {name, start, goal}")
+    seen: dict[str, int] = {}  # name -> index of the agent that has it
+    return [_read_agent(item, i, seen) for i, item in enumerate(raw)]
+
+
+def _read_agent(agent: Any, i: int, seen: dict[str, int]) -> Agent:
+    """Agent ``i``; its name is added to ``seen``, and one already there is refused."""
+    where = f"agents[{i}]"
+    if not isinstance(agent, Mapping):
+        raise ScenarioError(where, "must be a mapping {name, start, goal}")
+    for key in _AGENT_KEYS:
+        if key not in agent:
+            raise ScenarioError(f"{where}.{key}", "required")
+    unknown = _unknown_keys(agent, _AGENT_KEYS)
+    if unknown:
+        raise ScenarioError(f"{where}.{unknown[0]}", "unknown key")
+    name = agent["name"]
+    if not isinstance(name, str) or not name.strip():
+        raise ScenarioError(f"{where}.name", "must be a non-empty string")
+    if name in seen:
+        raise ScenarioError(f"{where}.name", f"duplicate name {name!r} (also agents[{seen[name]}])")
+    seen[name] = i
+    poses = []
+    for key in ("start", "goal"):
+        pose = _number_list(agent[key], 3)
+        if pose is None:
+            raise ScenarioError(f"{where}.{key}", "must be [x, y, yaw]")
+        poses.append(pose)
+    return Agent(name, poses[0], poses[1])
+
+
+def _unknown_keys(mapping: Mapping[Any, Any], known: tuple[str, ...]) -> list[str]:
+    return sorted(str(k) for k in mapping if k not in known)
 
 
 def _is_number(value: Any) -> bool:
@@ -253,144 +339,6 @@ def _number_list(value: Any, n: int) -> list[float] | None:
     if not all(_is_number(v) and math.isfinite(v) for v in value):
         return None
     return [float(v) for v in value]
-
-
-def _read_instance(
-    data: Any,
-) -> tuple[list[tuple[str, list[float], list[float]]], float, float, list[tuple[float, float]]]:
-    """Check the CL-CBS document; returns (agents as (name, start, goal)), W, H, obstacle points."""
-    if not isinstance(data, Mapping):
-        raise ScenarioError("<document>", "a CL-CBS instance must be a mapping")
-    unknown = sorted(str(k) for k in data if k not in ("agents", "map"))
-    if unknown:
-        raise ScenarioError(unknown[0], "unknown key (a CL-CBS instance has agents and map)")
-
-    cmap = data["map"]
-    if not isinstance(cmap, Mapping):
-        raise ScenarioError("map", "must be a mapping with dimensions and obstacles")
-    unknown = sorted(str(k) for k in cmap if k not in ("dimensions", "obstacles"))
-    if unknown:
-        raise ScenarioError(f"map.{unknown[0]}", "unknown key")
-    if "dimensions" not in cmap:
-        raise ScenarioError("map.dimensions", "required")
-    dims = _number_list(cmap["dimensions"], 2)
-    if dims is None or not (dims[0] > 0 and dims[1] > 0):
-        raise ScenarioError("map.dimensions", "must be [W, H] with W > 0 and H > 0")
-    width, height = dims
-
-    raw_obstacles = cmap.get("obstacles")
-    if raw_obstacles is None:  # ``obstacles:`` with nothing after it in the empty maps
-        raw_obstacles = []
-    if not isinstance(raw_obstacles, (list, tuple)):
-        raise ScenarioError("map.obstacles", "must be a list of [x, y]")
-    points: list[tuple[float, float]] = []
-    for k, item in enumerate(raw_obstacles):
-        xy = _number_list(item, 2)
-        if xy is None:
-            raise ScenarioError(f"map.obstacles[{k}]", "must be [x, y]")
-        points.append((xy[0], xy[1]))
-
-    raw_agents = data["agents"]
-    if not isinstance(raw_agents, (list, tuple)) or not raw_agents:
-        raise ScenarioError("agents", "must be a non-empty list of {name, start, goal}")
-    agents: list[tuple[str, list[float], list[float]]] = []
-    seen: dict[str, int] = {}
-    for i, agent in enumerate(raw_agents):
-        where = f"agents[{i}]"
-        if not isinstance(agent, Mapping):
-            raise ScenarioError(where, "must be a mapping {name, start, goal}")
-        for key in ("name", "start", "goal"):
-            if key not in agent:
-                raise ScenarioError(f"{where}.{key}", "required")
-        unknown = sorted(str(k) for k in agent if k not in ("name", "start", "goal"))
-        if unknown:
-            raise ScenarioError(f"{where}.{unknown[0]}", "unknown key")
-        agent_name = agent["name"]
-        if not isinstance(agent_name, str) or not agent_name.strip():
-            raise ScenarioError(f"{where}.name", "must be a non-empty string")
-        if agent_name in seen:
-            raise ScenarioError(
-                f"{where}.name", f"duplicate name {agent_name!r} (also agents[{seen[agent_name]}])"
-            )
-        seen[agent_name] = i
-        poses = []
-        for key in ("start", "goal"):
-            pose = _number_list(agent[key], 3)
-            if pose is None:
-                raise ScenarioError(f"{where}.{key}", "must be [x, y, yaw]")
-            poses.append(pose)
-        agents.append((agent_name, poses[0], poses[1]))
-    return agents, width, height, points
-
-
-# --------------------------------------------------------------------------------------------
-# Plan -> CL-CBS schedule
-# --------------------------------------------------------------------------------------------
-
-
-def schedule_dict(plan: Plan, *, rate_hz: float = SCHEDULE_RATE_HZ) -> dict[str, Any]:
-    """A plan in CL-CBS's output layout.
-
-    ``statistics``: ``cost`` is the sum of the vehicles' finish times (s), ``makespan`` the
-    plan's makespan (s), ``runtime`` the planner's wall time (s). ``schedule`` maps every vehicle
-    id to its poses ``{x, y, yaw, t}`` with ``yaw = -heading`` (CL-CBS's clockwise yaw, in
-    ``(-pi, pi]``), subsampled from the plan's time grid to at most ``rate_hz`` samples per
-    second; the first and the last sample are always kept.
-    """
-    if not (_is_number(rate_hz) and math.isfinite(rate_hz) and rate_hz > 0):
-        raise ValueError(f"rate_hz: must be a positive number, got {rate_hz!r}")
-    schedule: dict[str, list[dict[str, float]]] = {}
-    for vehicle in plan.vehicles:
-        smp = vehicle.samples
-        t = np.asarray(smp.t, dtype=float)
-        index = _subsample(t, 1.0 / rate_hz)
-        yaw = yaw_from_heading(np.asarray(smp.heading, dtype=float)[index])
-        schedule[vehicle.id] = [
-            {"x": float(x), "y": float(y), "yaw": float(w), "t": float(tk)}
-            for x, y, w, tk in zip(
-                np.asarray(smp.x, dtype=float)[index],
-                np.asarray(smp.y, dtype=float)[index],
-                np.atleast_1d(yaw),
-                t[index],
-            )
-        ]
-    runtime = plan.planner.get("wall_time_s", float("nan"))
-    return {
-        "statistics": {
-            "cost": float(sum(v.finish_time for v in plan.vehicles)),
-            "makespan": float(plan.makespan),
-            "runtime": float(runtime) if _is_number(runtime) else float("nan"),
-        },
-        "schedule": schedule,
-    }
-
-
-def export_schedule(
-    plan: Plan, path: str | os.PathLike[str], *, rate_hz: float = SCHEDULE_RATE_HZ
-) -> Path:
-    """Write :func:`schedule_dict` of ``plan`` as YAML to ``path``, atomically; returns the path."""
-    text = yaml.dump(
-        schedule_dict(plan, rate_hz=rate_hz),
-        Dumper=getattr(yaml, "CSafeDumper", yaml.SafeDumper),
-        sort_keys=False,
-        default_flow_style=None,  # one {x, y, yaw, t} mapping per line, as CL-CBS writes them
-        width=1000,
-    )
-    return atomic_write_text(path, text)
-
-
-def _subsample(t: np.ndarray, period_s: float) -> np.ndarray:
-    """Indices of ``t`` (shape ``(K,)``, increasing) at least ``period_s`` apart, plus the last."""
-    if t.size == 0:
-        return np.zeros(0, dtype=int)
-    if t.size == 1:
-        return np.zeros(1, dtype=int)
-    dt = float(np.median(np.diff(t)))
-    step = max(1, math.ceil(period_s / dt - 1e-9)) if dt > 0 else 1
-    index = np.arange(0, t.size, step)
-    if index[-1] != t.size - 1:
-        index = np.append(index, t.size - 1)
-    return index
 
 
 def _fmt(x: float) -> str:

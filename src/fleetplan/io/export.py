@@ -1,14 +1,23 @@
-"""Exports of a plan for other tools: samples as CSV."""
+"""Exports of a plan for other tools: samples as CSV.
+
+The plan is read through its public fields only, so this module needs no import of the model.
+"""
 
 from __future__ import annotations
 
 import io
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fleetplan.model.result import Plan, atomic_write_text
+from fleetplan.io.atomic import atomic_write_text
+
+if TYPE_CHECKING:
+    from fleetplan.model.result import Plan
+
+__all__ = ["CSV_COLUMNS", "plan_csv", "write_csv"]
 
 CSV_COLUMNS = ("vehicle", "t", "x", "y", "heading", "v", "a_t", "a_r")
 
@@ -28,4 +37,5 @@ def plan_csv(plan: Plan) -> str:
 
 
 def write_csv(plan: Plan, path: str | os.PathLike[str]) -> Path:
+    """Write :func:`plan_csv` of ``plan`` to ``path``, atomically; returns the path."""
     return atomic_write_text(path, plan_csv(plan))

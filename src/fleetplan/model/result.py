@@ -1,4 +1,5 @@
-"""Plan results: frozen containers, JSON round trip, atomic writes.
+"""Plan results: frozen containers and their JSON round trip (the files are written and read by
+:mod:`fleetplan.io.results`).
 
 The JSON layout (``format: fleetplan.model.result/1``)::
 
@@ -20,16 +21,26 @@ the signed radial (centripetal) acceleration, all in SI units.
 
 from __future__ import annotations
 
-import json
 import os
-import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from fleetplan.io.errors import ResultError
+from fleetplan.io.results import read_json, read_result_json, write_json
+
+__all__ = [
+    "RESULT_FORMAT",
+    "SAMPLE_FIELDS",
+    "Plan",
+    "ResultError",
+    "Samples",
+    "VehicleTrajectory",
+    "Violation",
+    "load_result",
+]
 
 RESULT_FORMAT = "fleetplan.model.result/1"
 SAMPLE_FIELDS = ("t", "x", "y", "heading", "v", "a_t", "a_r")
@@ -176,8 +187,7 @@ class Plan:
 
     def to_json(self, path: str | os.PathLike[str]) -> Path:
         """Write the plan atomically: a temporary file in the same folder, then a rename."""
-        text = json.dumps(self.to_dict(), separators=(",", ":"), allow_nan=False)
-        return atomic_write_text(path, text)
+        return write_json(path, self.to_dict())
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Plan:
@@ -196,41 +206,7 @@ class Plan:
 
     @classmethod
     def from_json(cls, path: str | os.PathLike[str]) -> Plan:
-        with open(path, encoding="utf-8") as fh:
-            return cls.from_dict(json.load(fh))
-
-
-@contextmanager
-def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
-    """A temporary path next to ``path`` to write to; renamed onto ``path`` on success.
-
-    Readers see the old file or the complete new one, never half of it; on any failure (an
-    exception, Ctrl-C) the temporary file is removed and an existing ``path`` is left as it was.
-    The temporary name keeps the suffix (ffmpeg and matplotlib pick the format from it).
-    """
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(
-        prefix=f".{target.stem}.", suffix=target.suffix or ".tmp", dir=target.parent
-    )
-    os.close(fd)
-    tmp = Path(name)
-    try:
-        yield tmp
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; results and figures are ordinary files
-        os.replace(tmp, target)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-
-
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
-    """Write ``text`` to ``path`` atomically (see :func:`atomic_path`)."""
-    with atomic_path(path) as tmp, open(tmp, "w", encoding="utf-8") as fh:
-        fh.write(text)
-        fh.flush()
-        os.fsync(fh.fileno())
-    return Path(path)
+        return cls.from_dict(read_json(path))
 
 
 def _finite_or_none(x: float) -> float | None:
@@ -258,27 +234,10 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
-class ResultError(ValueError):
-    """A result file that cannot be read; ``str()`` names the file and what is wrong."""
-
-
 def load_result(path: str | os.PathLike[str]) -> Plan:
     """Read a result JSON written by ``fleetplan plan``; every problem is a :class:`ResultError`."""
     p = Path(path)
-    if not p.exists():
-        raise ResultError(f"{p}: no such file")
-    if p.is_dir():
-        raise ResultError(f"{p}: is a directory, expected a result JSON file")
-    try:
-        data = json.loads(p.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise ResultError(f"{p}: not valid UTF-8 text") from None
-    except json.JSONDecodeError as exc:
-        raise ResultError(f"{p}: not valid JSON (line {exc.lineno}, column {exc.colno})") from None
-    except OSError as exc:
-        raise ResultError(f"{p}: cannot read ({exc.strerror})") from None
-    if not isinstance(data, dict):
-        raise ResultError(f"{p}: expected a JSON object with format {RESULT_FORMAT!r}")
+    data = read_result_json(p, RESULT_FORMAT)
     try:
         plan = Plan.from_dict(data)
     except KeyError as exc:

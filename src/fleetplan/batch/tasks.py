@@ -1,0 +1,200 @@
+"""Tasks: one (instance, seed, setting) each, and what running one on a worker returns (a row).
+
+:func:`run_task` never raises: a scenario that does not load, a planner or verifier failure and
+an unwritable result file all end up in the row's ``error`` column.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from fleetplan.batch.inputs import (
+    BatchError,
+    check_setting,
+    expand_paths,
+    parse_setting,
+    setting_string,
+)
+from fleetplan.batch.store import Key
+from fleetplan.model.scenario import Scenario, ScenarioError
+from fleetplan.planner import plan
+from fleetplan.verification.judge import verify
+
+__all__ = ["Task", "empty_row", "failed_row", "make_tasks", "run_task", "set_names"]
+
+
+@dataclass(frozen=True)
+class Task:
+    """One planning run. ``overrides`` are :class:`PlannerConfig` field names and values."""
+
+    instance: str  # absolute path
+    set: str
+    seed: int
+    setting: str
+    overrides: tuple[tuple[str, Any], ...] = ()
+    time_limit: float | None = None  # s; None: the scenario's planner.time_limit
+    results_dir: str | None = None
+
+    @property
+    def key(self) -> Key:
+        return (self.instance, self.seed, self.setting)
+
+    @property
+    def known_time_limit(self) -> float | None:
+        """The time limit (s) the driver knows of: the batch's, else the setting's."""
+        if self.time_limit is not None:
+            return self.time_limit
+        value = dict(self.overrides).get("time_limit")
+        return float(value) if value is not None else None
+
+    @property
+    def result_path(self) -> Path | None:
+        """``<results_dir>/<stem>.seed<k>.<setting hash>.json``, or None."""
+        if self.results_dir is None:
+            return None
+        digest = hashlib.sha1(self.setting.encode("utf-8")).hexdigest()[:8]
+        return Path(self.results_dir) / f"{Path(self.instance).stem}.seed{self.seed}.{digest}.json"
+
+
+def make_tasks(
+    paths: Sequence[str | os.PathLike[str]],
+    *,
+    seeds: Sequence[int] = (0,),
+    settings: Sequence[Mapping[str, Any] | str] = ({},),
+    time_limit: float | None = None,
+    results_dir: str | os.PathLike[str] | None = None,
+) -> list[Task]:
+    """Every (instance, setting, seed) of the batch, instance-major; inputs are checked here."""
+    if time_limit is not None and not (
+        isinstance(time_limit, (int, float)) and math.isfinite(time_limit) and time_limit > 0
+    ):
+        raise BatchError(f"--time-limit: must be a positive number of seconds, got {time_limit!r}")
+    seed_list = list(dict.fromkeys(int(s) for s in seeds))
+    if not seed_list or any(s < 0 for s in seed_list):
+        raise BatchError(f"--seeds: need at least one seed, all >= 0, got {list(seeds)!r}")
+    parsed = [parse_setting(s) if isinstance(s, str) else check_setting(s) for s in settings]
+    by_string = {setting_string(s): s for s in parsed or [{}]}  # the same setting twice runs once
+    instances = expand_paths(paths, exclude=results_dir)
+    if not instances:
+        raise BatchError(
+            "no scenario files (*.yaml, *.yml, *.json) in " + ", ".join(map(str, paths))
+        )
+    sets = set_names(instances)
+    out_dir = None if results_dir is None else str(Path(results_dir).resolve())
+    return [
+        Task(
+            instance=str(path),
+            set=sets[path],
+            seed=seed,
+            setting=text,
+            overrides=tuple((k.partition(".")[2], v) for k, v in sorted(setting.items())),
+            time_limit=None if time_limit is None else float(time_limit),
+            results_dir=out_dir,
+        )
+        for path in instances
+        for text, setting in by_string.items()
+        for seed in seed_list
+    ]
+
+
+def set_names(instances: Sequence[Path]) -> dict[Path, str]:
+    """Each instance's folder relative to the common root of all folders (``/``-separated);
+    the folder's own name when every instance sits in one folder."""
+    parents = [p.parent for p in instances]
+    root = Path(os.path.commonpath([str(p) for p in parents]))
+    names = {}
+    for path, parent in zip(instances, parents):
+        rel = parent.relative_to(root).as_posix()
+        names[path] = rel if rel != "." else (root.name or str(root))
+    return names
+
+
+def run_task(task: Task) -> dict[str, Any]:
+    """Run one task (on a worker); never raises: a failure is a row with ``error`` set."""
+    row = empty_row(task)
+    try:
+        try:
+            scenario = Scenario.from_file(task.instance)
+            if task.overrides:
+                scenario = scenario.with_planner(**dict(task.overrides))
+        except ScenarioError as exc:
+            row["error"] = f"invalid scenario: {exc}"
+            return row
+        _plan_into(row, task, scenario)
+    except Exception as exc:  # noqa: BLE001 - one broken task must not stop the batch
+        row["error"] = one_line(f"{type(exc).__name__}: {exc}")
+    return row
+
+
+def _plan_into(row: dict[str, Any], task: Task, scenario: Scenario) -> None:
+    """Plan, verify and (when asked) write the result; fill ``row`` as each step finishes."""
+    row["agents"] = len(scenario.vehicles)
+    started = time.perf_counter()
+    result = plan(scenario, seed=task.seed, time_limit=task.time_limit)
+    row["plan_time_s"] = time.perf_counter() - started
+    row["feasible"] = bool(result.feasible)
+    row["makespan"] = float(result.makespan)
+    row["sum_of_finish_times"] = float(sum(v.finish_time for v in result.vehicles))
+    row["closest_approach"] = _finite_or_none(result.min_separation)
+    problems = []
+    try:
+        report = verify(scenario, result)
+        row["verified"] = bool(report.ok)
+        closest = report.metrics.get("closest_approach")
+        if closest is not None:
+            row["closest_approach"] = _finite_or_none(closest)
+    except Exception as exc:  # noqa: BLE001 - a verifier bug must not lose the plan
+        problems.append(f"verify failed: {type(exc).__name__}: {exc}")
+    out = task.result_path
+    if out is not None:
+        try:
+            result.to_json(out)
+        except OSError as exc:
+            problems.append(f"cannot write {out}: {exc.strerror or exc}")
+    row["error"] = "; ".join(problems)
+
+
+def empty_row(task: Task) -> dict[str, Any]:
+    """The row of a task that has not run (yet): its key, nothing planned, no error."""
+    return {
+        "instance": task.instance,
+        "set": task.set,
+        "seed": task.seed,
+        "setting": task.setting,
+        "agents": None,
+        "feasible": False,
+        "verified": False,
+        "makespan": None,
+        "sum_of_finish_times": None,
+        "plan_time_s": None,
+        "closest_approach": None,
+        "error": "",
+    }
+
+
+def failed_row(task: Task, reason: str) -> dict[str, Any]:
+    """The row of a task that failed outside the task itself (lost, timed out)."""
+    row = empty_row(task)
+    row["error"] = one_line(reason)
+    return row
+
+
+def one_line(text: str, limit: int = 500) -> str:
+    """``text`` on one line, at most ``limit`` characters."""
+    line = " ".join(str(text).split())
+    return line if len(line) <= limit else line[: limit - 3] + "..."
+
+
+def _finite_or_none(value: Any) -> float | None:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        return None
+    return number if math.isfinite(number) else None
