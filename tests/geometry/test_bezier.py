@@ -22,6 +22,7 @@ from fleetplan.geometry.bezier import (
     bezier_derivatives,
     control_points_from_poses,
     discretise,
+    interval_demands,
     peak_curvature,
     power_coefficients,
     signed_curvature,
@@ -431,3 +432,63 @@ def test_peak_curvature_closed_form_and_stationary_points() -> None:
     k_node = np.array([[1.0, np.inf, 1.0]])
     k_in = np.array([[[1.0, 2.0, np.inf], [np.inf, 2.0, 1.0]]])
     assert np.all(np.isposinf(peak_curvature(k_node, x_in, k_in)))
+
+
+def test_interval_demands_closed_forms() -> None:
+    """Constant |K| = 1/R at the nodes and samples (a circle): nothing to raise, each end keeps
+    1/R, with or without the yaw-rate part. A sample tighter than both ends (a peak inside the
+    interval): both ends take the peak's curvature, the interval's limits then hold inside."""
+    x_in = np.array([0.25, 0.5, 0.75])
+    sp_node, sp_in = np.ones((1, 2)), np.ones((1, 1, 3))
+    for yaw in (False, True):
+        k = 0.4
+        left, right = interval_demands(
+            np.full((1, 2), k), x_in, np.full((1, 1, 3), k), sp_node, sp_in, np.full((1, 1), k), yaw
+        )
+        np.testing.assert_allclose(left, [[k]], rtol=1e-12)
+        np.testing.assert_allclose(right, [[k]], rtol=1e-12)
+        k_in = np.array([[[0.5, 2.0, 0.5]]])
+        left, right = interval_demands(
+            np.full((1, 2), 0.5), x_in, k_in, sp_node, sp_in, np.full((1, 1), 2.0), yaw
+        )
+        np.testing.assert_allclose(left, [[2.0]], rtol=1e-12)
+        np.testing.assert_allclose(right, [[2.0]], rtol=1e-12)
+
+
+@pytest.mark.parametrize("radius", [0.5, 3.0])
+@pytest.mark.parametrize("nodes", [3, 9, 33])
+def test_sagitta_bounds_the_curve_off_each_chord(radius: float, nodes: int) -> None:
+    """Between two nodes the curve strays from their chord by at most the interval's sagitta
+    (the quarter-arc cubic, measured at 201 points of every interval)."""
+    cp = arc_piece(radius, 0.0, math.pi / 2)
+    grid = discretise(cp[None], nodes)
+    curve = CubicBezier(cp)
+    for i in range(nodes - 1):
+        u = np.linspace(grid.u0[i], grid.u1[i], 201)
+        pts = curve.point(u)
+        a, b = grid.points[i], grid.points[i + 1]
+        t = np.clip(((pts - a) @ (b - a)) / ((b - a) @ (b - a)), 0.0, 1.0)
+        off = np.linalg.norm(pts - (a + t[:, None] * (b - a)), axis=-1)
+        assert off.max() <= grid.sagitta[i] * (1 + 1e-9)
+        # ... and the bound is tight to leading order (a circle's sagitta is K h^2 / 8).
+        assert off.max() >= grid.sagitta[i] / 1.1 * 0.98
+
+
+def test_extra_samples_keep_the_arc_length_and_the_nodes() -> None:
+    """More curvature samples change what the nodes must carry, not where they are."""
+    cps, _ = two_piece_path()
+    base = discretise(cps, 9)
+    more = discretise(cps, 9, extra_samples=5)
+    np.testing.assert_array_equal(more.s, base.s)
+    np.testing.assert_array_equal(more.points, base.points)
+    own = discretise(cps, 9, conservative=False).kappa  # each node's own |K|
+    assert np.all(more.kappa >= own * (1 - 1e-12))
+
+
+def test_regularity_of_a_straight_piece_and_of_a_cusp() -> None:
+    """|B'(u)| / control-polygon length: 1 for a straight piece with its control points at the
+    thirds (|B'| = 3 L / 3 everywhere); 0 where the tangent reverses inside the piece."""
+    line = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]])
+    assert discretise(line[None], 11).regularity == pytest.approx(1.0, rel=1e-12)
+    cusp = np.array([[0.0, 0.0], [2.0, 0.0], [-1.0, 0.0], [1.0, 0.0]])
+    assert discretise(cusp[None], 11).regularity == 0.0

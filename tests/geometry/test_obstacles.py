@@ -2,7 +2,8 @@
 hull property of Bezier curves, clearance whatever the seed, optimality against a grid search,
 and an honest report when there is no way through.
 
-Every plan made here goes through the independent verifier (:func:`fleetplan.verification.judge.verify`).
+Every plan made here goes through the independent verifier
+(:func:`fleetplan.verification.judge.verify`).
 """
 
 from __future__ import annotations
@@ -19,9 +20,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from fleetplan.geometry.bezier import CubicBezier
-from fleetplan.geometry.obstacles import ObstacleField
+from fleetplan.geometry.obstacles import ObstacleField, hull_distance, segment_point_distance
 from fleetplan.model.scenario import Scenario
-from fleetplan.planner import SearchContext, plan, solo_optimum
+from fleetplan.planner import compile_problem, plan
 from fleetplan.routing.via import (
     BOXED_TRAVEL_M,
     MARGIN_FRACTION,
@@ -33,7 +34,9 @@ from fleetplan.routing.via import (
     initial_encodings,
     tangent_via_points,
 )
+from fleetplan.search.context import SearchContext
 from fleetplan.search.cost import FleetCost, VehicleSpec
+from fleetplan.search.solo import solo_optimum
 from fleetplan.verification.judge import verify
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "examples" / "scenarios"
@@ -138,7 +141,8 @@ def test_tangent_via_points_off_axis_and_none_when_inside() -> None:
 def test_round_obstacle_route_uses_the_tangent_via_point() -> None:
     """The initial via-point of round-obstacle.yaml is the paper's P for the inflated circle."""
     sc = Scenario.from_file(SCENARIOS / "round-obstacle.yaml")
-    enc = initial_encodings(sc, ObstacleField.from_scenario(sc))[0]
+    field = ObstacleField.from_model(sc.obstacles, sc.workspace)
+    enc = initial_encodings(sc.vehicles, sc.separation_matrix(), field)[0]
     assert enc.n_via == 1 and enc.directions == (1, 1)
     grown = (0.8 + 0.2) * (1 + MARGIN_FRACTION) + MARGIN_M
     y = 3.0 * np.tan(np.arcsin(grown / 3.0))
@@ -239,12 +243,13 @@ def test_round_obstacle_swarm_within_3_percent_of_grid() -> None:
     own cost, are within 3 % of the best of a ~100k point grid over (d1, d2, d1, d2, via)."""
     sc = Scenario.from_file(SCENARIOS / "round-obstacle.yaml")
     cfg = sc.planner
-    obstacles = ObstacleField.from_scenario(sc)
-    specs = [VehicleSpec.from_scenario(sc, 0)]
+    obstacles = ObstacleField.from_model(sc.obstacles, sc.workspace)
+    specs = [VehicleSpec.from_model(sc.vehicles[0], sc.vehicle_limits(0))]
     # The planner's context and solo stage, built and run as plan() does.
-    ctx = SearchContext.build(sc, cfg.seed)
-    solo_x, _ = solo_optimum(ctx)
-    encoding = ctx.encodings[0]  # the route shape the solo stage chose
+    ctx = SearchContext.start(compile_problem(sc), cfg.seed)
+    solo = solo_optimum(ctx)
+    solo_x = solo.best.xs
+    encoding = solo.best.encodings[0]  # the route shape the solo stage chose
     # A cost on a grid twice as fine as the search's, the same for the grid and the swarm.
     fine = replace(ctx.cost, nodes_per_piece=2 * ctx.cost.nodes_per_piece)
     fc = FleetCost(specs, [encoding], np.zeros((1, 1)), obstacles, fine)
@@ -369,7 +374,11 @@ def test_boxed_in_names_the_vehicle_and_pose() -> None:
         ],
     }
     sc = Scenario.from_dict(boxed)
-    out = boxed_in(sc, ObstacleField.from_scenario(sc))
+    out = boxed_in(
+        sc.vehicles,
+        [sc.vehicle_limits(i) for i in range(len(sc.vehicles))],
+        ObstacleField.from_model(sc.obstacles, sc.workspace),
+    )
     assert set(out) == {"car"} and set(out["car"]) == {"start"}
     assert out["car"]["start"] < 0.5
     # The plan says so (and the planner logs a warning). Its pocket is 0.2 m wide, narrower
@@ -379,7 +388,14 @@ def test_boxed_in_names_the_vehicle_and_pose() -> None:
     assert not p.feasible and not verify(sc, p).ok
     free = {**boxed, "vehicles": [{**boxed["vehicles"][0], "start": [10.0, 10.0, 0.0]}]}
     sc = Scenario.from_dict(free)
-    assert boxed_in(sc, ObstacleField.from_scenario(sc)) == {}
+    assert (
+        boxed_in(
+            sc.vehicles,
+            [sc.vehicle_limits(i) for i in range(len(sc.vehicles))],
+            ObstacleField.from_model(sc.obstacles, sc.workspace),
+        )
+        == {}
+    )
 
 
 def test_shuffle_route_gets_a_boxed_in_car_out() -> None:
@@ -397,9 +413,11 @@ def test_shuffle_route_gets_a_boxed_in_car_out() -> None:
         ],
     }
     sc = Scenario.from_dict(doc)
-    field = ObstacleField.from_scenario(sc)
-    assert boxed_in(sc, field) == {"car": {"start": pytest.approx(0.325, abs=0.03)}}
-    shapes = candidate_encodings(sc, field, 0)
+    field = ObstacleField.from_model(sc.obstacles, sc.workspace)
+    assert boxed_in(
+        sc.vehicles, [sc.vehicle_limits(i) for i in range(len(sc.vehicles))], field
+    ) == {"car": {"start": pytest.approx(0.325, abs=0.03)}}
+    shapes = candidate_encodings(sc.vehicles[0], sc.vehicle_limits(0), field)
     cusps = [sum(a != b for a, b in pairwise(e.directions)) for e in shapes]
     assert max(cusps) >= 4  # the shuffle route; the fixed shapes have at most 3
     p = plan(sc, seed=0)
@@ -424,10 +442,159 @@ def test_tight_goal_gets_the_tight_route() -> None:
         ],
     }
     sc = Scenario.from_dict(doc)
-    field = ObstacleField.from_scenario(sc)
-    assert boxed_in(sc, field) == {}
+    field = ObstacleField.from_model(sc.obstacles, sc.workspace)
+    assert (
+        boxed_in(sc.vehicles, [sc.vehicle_limits(i) for i in range(len(sc.vehicles))], field) == {}
+    )
     room = free_travel(np.array([2.0, 6.0, 0.0]), 1.8, 1 / 3, field, allow_reverse=True, reach=3.0)
     assert BOXED_TRAVEL_M < room < TIGHT_TRAVEL_M
     p = plan(sc, seed=0)
     report = verify(sc, p)
     assert p.feasible and report.ok, report.summary()
+
+
+# -- the obstacle field itself: closed forms of the clearance ------------------------------------
+def straight_path(y: float = 0.0, nodes: int = 21) -> np.ndarray:
+    """One path ``(1, M, 2)`` along the line at height ``y`` from x = -5 to x = 5 m."""
+    x = np.linspace(-5.0, 5.0, nodes)
+    return np.stack([x, np.full(nodes, y)], axis=-1)[None]
+
+
+def both_clearances(field: ObstacleField, *args, **kwargs) -> list:
+    """The clearance as the planner computes it, and by the numpy reference."""
+    return [
+        field.clearance(*args, **kwargs),
+        ObstacleField.clearance.reference(field, *args, **kwargs),
+    ]
+
+
+def test_from_model_keeps_circles_polygons_and_file_order() -> None:
+    sc = Scenario.from_dict(
+        {
+            "name": "mixed",
+            "limits": {"v_max": 1.0, "a_t_max": 1.0, "a_r_max": 1.0},
+            "workspace": [0, 0, 20, 10],
+            "obstacles": [
+                {"polygon": [[1, 1], [2, 1], [2, 2]]},
+                {"circle": {"center": [5, 5], "radius": 1.0}},
+                {"polygon": [[8, 1], [9, 1], [9, 2], [8, 2]]},
+                {"circle": {"center": [12, 3], "radius": 0.5}},
+            ],
+            "vehicles": [{"id": "a", "start": [0.5, 5, 0], "goal": [19, 5, 0]}],
+        }
+    )
+    field = ObstacleField.from_model(sc.obstacles, sc.workspace)
+    np.testing.assert_array_equal(field.centers, [[5, 5], [12, 3]])
+    np.testing.assert_array_equal(field.radii, [1.0, 0.5])
+    assert len(field.polygons) == 2 and field.polygons[1].area == pytest.approx(1.0)
+    assert field.workspace == (0, 0, 20, 10)
+    # Internal codes: circles first, then polygons; negative codes are not obstacles.
+    assert [field.scenario_index(c) for c in (0, 1, 2, 3, -1, -2)] == [1, 3, 0, 2, -1, -2]
+    bare = ObstacleField.from_model((), None)
+    assert bare.empty and bare.centers.shape == (0, 2) and bare.workspace is None
+
+
+def test_segment_point_distance_closed_forms() -> None:
+    a, b = np.array([0.0, 0.0]), np.array([4.0, 0.0])
+    points = np.array([[1.0, 3.0], [-3.0, 4.0], [7.0, -4.0], [2.0, 0.0]])
+    np.testing.assert_allclose(segment_point_distance(a, b, points), [3.0, 5.0, 5.0, 0.0])
+    # A segment of zero length is its point.
+    np.testing.assert_allclose(
+        segment_point_distance(a, a, points[:3]), [np.sqrt(10), 5.0, np.sqrt(65)]
+    )
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    cp=st.lists(st.tuples(coord, coord), min_size=4, max_size=4),
+    center=st.tuples(coord, coord),
+)
+def test_hull_distance_is_the_distance_to_the_convex_hull(cp, center) -> None:
+    """Against shapely's convex hull of the four points (0 inside). Never more than the true
+    distance (the broad phase must not skip a circle that comes near); equal unless three of
+    the points are collinear: a flat triangle reads as "inside" for points on its line, which
+    only makes the broad phase measure a piece it could have skipped."""
+    cp = np.asarray(cp, dtype=float)
+    hull = shapely.MultiPoint([tuple(p) for p in cp]).convex_hull
+    got = hull_distance(cp, np.asarray(center, dtype=float)[None])
+    exact = hull.distance(shapely.Point(center))
+    assert got.shape == (1,)
+    assert got[0] <= exact + 1e-9
+    u, v = cp[[1, 1, 2, 2]] - cp[[0, 0, 0, 1]], cp[[2, 3, 3, 3]] - cp[[0, 0, 0, 1]]
+    areas = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])  # twice the 4 triangles' areas
+    if areas.min() > 1e-9:
+        assert got[0] == pytest.approx(exact, abs=1e-9)
+
+
+@pytest.mark.parametrize("height, depth", [(2.0, 0.5), (1.2, -0.3), (0.0, -1.5)])
+def test_clearance_of_a_straight_path_past_a_circle(height: float, depth: float) -> None:
+    """A path along y = 0 and a circle of radius 1 m at (0.3, height), a vehicle of radius
+    0.5 m: the least clearance is height - 1.5 m, at the node nearest the foot of the
+    perpendicular, whether or not a node lies at the foot (x = 0.3 lies between two)."""
+    field = ObstacleField(np.array([[0.3, height]]), np.array([1.0]))
+    for c in both_clearances(field, straight_path(), 0.5):
+        assert c.worst[0] == pytest.approx(depth, abs=1e-12)
+        assert c.worst_obstacle[0] == 0
+        assert c.worst_node[0] in (10, 11)  # the nodes at x = 0 and x = 0.5
+        if depth >= 0:
+            assert c.violation[0] == 0.0
+        else:
+            assert c.violation[0] >= -depth  # the deepest overlap plus the mean overlap
+
+
+def test_clearance_bulge_lowers_the_segment_distances_by_itself() -> None:
+    field = ObstacleField(np.array([[0.25, 2.0]]), np.array([1.0]))
+    points = straight_path()
+    bulge = np.full((1, points.shape[1] - 1), 0.2)
+    for plain, bulged in zip(
+        both_clearances(field, points, 0.5), both_clearances(field, points, 0.5, bulge=bulge)
+    ):
+        assert bulged.worst[0] == pytest.approx(plain.worst[0] - 0.2, abs=1e-12)
+
+
+def test_clearance_to_the_workspace_edge_and_a_polygon() -> None:
+    """Workspace: the margin to the nearest edge less the radius (code -1). Polygon: the signed
+    distance to its boundary (negative inside) less the radius (code C + j)."""
+    square = shapely.Polygon([(3, -1), (5, -1), (5, 1), (3, 1)])
+    field = ObstacleField(np.array([[-3.0, 3.0]]), np.array([0.5]), (square,), (-5.2, -2, 20, 20))
+    c = field.clearance(straight_path(), 0.1)  # polygons: the numpy path
+    assert c.worst[0] == pytest.approx(-1.0 - 0.1)  # node (4, 0): 1 m inside the square
+    assert c.worst_obstacle[0] == 1  # after the one circle
+    wall = ObstacleField(workspace=(-5.2, -2, 20, 20))
+    for c in both_clearances(wall, straight_path(), 0.5):
+        assert c.worst[0] == pytest.approx(0.2 - 0.5) and c.worst_obstacle[0] == -1
+        assert c.worst_node[0] == 0
+
+
+def test_clearance_of_an_empty_field_is_infinite() -> None:
+    for c in both_clearances(ObstacleField(), straight_path(), 0.5):
+        assert c.worst[0] == np.inf and c.worst_obstacle[0] == -2 and c.violation[0] == 0.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_hull_broad_phase_changes_nothing_near_a_circle(seed: int) -> None:
+    """Skipping the pieces whose control hull keeps clear of a circle loses only distances
+    larger than the circle's reach: the violation and every overlap found stay the same."""
+    rng = np.random.default_rng(seed)
+    cp = rng.normal(0.0, 3.0, (3, 2, 4, 2))
+    cp[:, 1, 0] = cp[:, 0, 3]
+    grid_points = CubicBezier(cp).point(np.linspace(0.0, 1.0, 9))  # (3, 2, 9, 2)
+    points = np.concatenate([grid_points[:, 0, :-1], grid_points[:, 1]], axis=1)  # (3, 17, 2)
+    field = ObstacleField(rng.normal(0.0, 3.0, (5, 2)), rng.uniform(0.2, 1.5, 5))
+    for fn in (field.clearance, lambda *a: ObstacleField.clearance.reference(field, *a)):
+        hull, plain = fn(points, 0.3, cp), fn(points, 0.3)
+        np.testing.assert_allclose(hull.violation, plain.violation, rtol=1e-12, atol=1e-15)
+        hit = plain.worst < 0
+        np.testing.assert_array_equal(hull.worst[hit], plain.worst[hit])
+
+
+def test_polygon_hits_catch_a_corner_between_nodes() -> None:
+    """A thin wedge whose tip pokes between two nodes 1 m apart: the node test misses it, the
+    polyline test does not."""
+    wedge = shapely.Polygon([(0.5, 0.05), (0.3, 3.0), (0.7, 3.0)])
+    field = ObstacleField(polygons=(wedge,))
+    points = straight_path(nodes=11)  # nodes at whole metres
+    assert field.polygon_hits(points, 0.1)[0]
+    assert not field.polygon_hits(points, 0.04)[0]
+    assert field.clearance(points, 0.1).worst[0] > 0.0  # the nodes alone look clear

@@ -8,6 +8,7 @@ TOPP) on an arc-length parametrisation built here with numpy.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import logging
 import math
@@ -22,7 +23,7 @@ from hypothesis import strategies as st
 
 import fleetplan
 from fleetplan.geometry.bezier import BezierPath, CubicBezier, control_points_from_poses, discretise
-from fleetplan.motion.profile import grid_profile
+from fleetplan.motion.profile import grid_profile, sample_grid_track
 
 logging.getLogger("toppra").setLevel(logging.ERROR)
 
@@ -531,7 +532,7 @@ def test_search_grid_profile_keeps_the_limits_between_nodes(x, y, h0, h1, d1, d2
     """The planner's search-grid profile (48 nodes per piece, curvature raised where an interval
     needs it, 32 samples per interval) keeps a_r and the yaw rate within their limits between
     its nodes: sampled densely in time on the curve itself."""
-    from fleetplan.planner import search_grid_profile
+    from fleetplan.search.build import search_grid_profile
 
     cp = control_points_from_poses(np.array([0.0, 0.0, h0]), np.array([x, y, h1]), d1, d2)
     assume(float(discretise(cp[None, None], 200, conservative=False).regularity[0]) > 0.05)
@@ -549,3 +550,55 @@ def test_search_grid_profile_keeps_the_limits_between_nodes(x, y, h0, h1, d1, d2
     assert prof.duration >= fleetplan.time_optimal_profile(BezierPath.single(cp), lim).duration * (
         1 - 1e-3
     )
+
+
+# -- sampling a batch of grid profiles at common times -------------------------------------------
+def trapezoid_position(t: np.ndarray) -> np.ndarray:
+    """x(t) of a 4 m straight run at v_max = 1 m/s, a = 1 m/s^2 from rest to rest: 1 s up to
+    speed (0.5 m), 3 s at speed, 1 s down; before 0 at the start, after 5 s at the goal."""
+    t = np.clip(t, 0.0, 5.0)
+    up = 0.5 * t**2
+    cruise = 0.5 + (t - 1.0)
+    down = 4.0 - 0.5 * (5.0 - t) ** 2
+    return np.where(t < 1.0, up, np.where(t < 4.0, cruise, down))
+
+
+@pytest.mark.parametrize("sample", [sample_grid_track, sample_grid_track.reference])
+def test_sample_grid_track_closed_form_with_delay_and_scale(sample) -> None:
+    """Three rows of the same straight line, at full speed, delayed by 0.5 s, and at 0.8 of
+    the speed (s'(t) = s(0.8 t)); nodes every 0.1 m, so the switches at 0.5 m and 3.5 m are
+    nodes and the piecewise-quadratic s(t) is exact. A straight line has no sagitta: the
+    deviation bound is 0."""
+    grid = discretise(np.broadcast_to(straight(4.0, 4 / 3, 4 / 3).control_points, (3, 1, 4, 2)), 41)
+    prof = grid_profile(grid, 1.0, 1.0, 1.0)
+    np.testing.assert_allclose(prof.duration, 5.0, rtol=1e-12)
+    times = np.linspace(-1.0, 8.0, 181)
+    delay, scale = np.array([0.0, 0.5, 0.0]), np.array([1.0, 1.0, 0.8])
+    pos, dev = sample(prof, grid.points, grid.sagitta, times, delay, scale)
+    assert pos.shape == (3, 181, 2) and dev.shape == (3, 181)
+    for r in range(3):
+        x = trapezoid_position(scale[r] * (times - delay[r]))
+        np.testing.assert_allclose(pos[r, :, 0], x, atol=1e-12)
+    np.testing.assert_allclose(pos[..., 1], 0.0, atol=1e-15)
+    np.testing.assert_array_equal(dev, 0.0)
+    only, none = sample(prof, grid.points, None, times, delay, scale)
+    np.testing.assert_array_equal(only, pos)
+    assert none is None
+
+
+@pytest.mark.parametrize("sample", [sample_grid_track, sample_grid_track.reference])
+def test_sample_grid_track_keeps_an_undrivable_row_at_its_start(sample) -> None:
+    """A row whose profile cannot get going (at rest at the first node, the next one never
+    reached: infinite times) stays at its first node, while the row beside it drives."""
+    grid = discretise(np.broadcast_to(straight(2.0, 2 / 3, 2 / 3).control_points, (2, 1, 4, 2)), 9)
+    prof = grid_profile(grid, 1.0, 1.0, 1.0)
+    stuck = np.arange(2)[:, None] == 1
+    broken = dataclasses.replace(
+        prof,
+        t=np.where(stuck & (np.arange(9) > 0), np.inf, prof.t),
+        v=np.where(stuck, 0.0, prof.v),
+        a=np.where(stuck, 0.0, prof.a),
+    )
+    pos, _ = sample(broken, grid.points, None, np.linspace(0.0, 5.0, 11))
+    np.testing.assert_array_equal(pos[1], np.broadcast_to(grid.points[1, 0], (11, 2)))
+    np.testing.assert_allclose(pos[0, -1], grid.points[0, -1], atol=1e-12)

@@ -57,8 +57,9 @@ def bezier_derivatives(control_points: ArrayLike, u: ArrayLike) -> tuple[FloatAr
 def signed_curvature(first: ArrayLike, second: ArrayLike) -> FloatArray:
     """Signed curvature of eq. (21), K = (x'y'' - y'x'') / (x'^2 + y'^2)^(3/2).
 
-    ``first``, ``second``: ``(..., N, 2)`` derivatives -> ``(..., N)`` in 1/m, positive for a left turn.
-    A vanishing first derivative (a cusp of the parametrisation) gives an infinite curvature.
+    ``first``, ``second``: ``(..., N, 2)`` derivatives -> ``(..., N)`` in 1/m, positive for a
+    left turn. A vanishing first derivative (a cusp of the parametrisation) gives an infinite
+    curvature.
     """
     d1 = np.asarray(first, dtype=float)
     d2 = np.asarray(second, dtype=float)
@@ -72,10 +73,11 @@ def signed_curvature(first: ArrayLike, second: ArrayLike) -> FloatArray:
 def control_points_from_poses(
     start: ArrayLike, goal: ArrayLike, d1: ArrayLike, d2: ArrayLike
 ) -> FloatArray:
-    """Control points of eqs. (6)-(7): X1 = X0 + d1 (cos th0, sin th0), X2 = X3 - d2 (cos thf, sin thf).
+    """Control points of eqs. (6)-(7): X1 = X0 + d1 (cos th0, sin th0),
+    X2 = X3 - d2 (cos thf, sin thf).
 
-    ``start``, ``goal``: poses ``(..., 3)`` as (x m, y m, heading rad); ``d1``, ``d2``: ``(...)`` in m.
-    Returns ``(..., 4, 2)``; all inputs broadcast.
+    ``start``, ``goal``: poses ``(..., 3)`` as (x m, y m, heading rad); ``d1``, ``d2``: ``(...)``
+    in m. Returns ``(..., 4, 2)``; all inputs broadcast.
     """
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
@@ -239,7 +241,7 @@ def peak_curvature(k_node: FloatArray, x_in: FloatArray, k_in: FloatArray) -> Fl
     return best
 
 
-def _interval_demands(
+def interval_demands(
     k_node: FloatArray,
     x_in: FloatArray,
     k_in: FloatArray,
@@ -300,56 +302,59 @@ def _interval_demands(
     return best0, best1
 
 
-def discretise(
-    control_points: ArrayLike,
-    nodes_per_piece: int,
-    directions: ArrayLike | None = None,
-    *,
-    conservative: bool = True,
-    yaw: bool = True,
-    extra_samples: int = 0,
-) -> PathGrid:
-    """Arc-length grid of a batch of piecewise-cubic paths.
+def _grid_parameters(
+    nodes_per_piece: int, extra_samples: int
+) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
+    """Node parameters ``u_nodes`` ``(n,)`` of every piece, the interior sample fractions
+    ``x_in`` ``(S,)`` of every interval (unsorted) and the ``order`` ``(S,)`` that sorts them.
 
-    ``control_points`` ``(*B, P, 4, 2)`` (P pieces, joined end to start); ``nodes_per_piece``
-    grid nodes per piece including both ends (the join node is shared); ``directions`` ``(P,)`` of
-    +1/-1 (default all +1). Returns a :class:`PathGrid` with M = P (n - 1) + 1 nodes.
-
-    ``conservative`` raises each node's curvature where a neighbouring interval needs it, so
-    that speed limits set at the nodes also hold at the sampled points between them (see
-    :func:`_interval_demands`); ``yaw=False`` says no yaw-rate limit applies (that part of the rule
-    is skipped); ``extra_samples`` adds evenly spaced curvature samples inside every interval
-    to the rule's three (the arc lengths do not change, so neither does any timing the samples
-    find nothing to add to). Without ``conservative`` the node curvature is used as is (the
-    duration converges as fast, but the profile may exceed the radial limit between nodes).
+    The interior samples are the 3 Gauss-Legendre points (the middle one is the midpoint; also
+    the quadrature of the arc length) and ``extra_samples`` more, evenly spaced.
     """
-    cp = np.asarray(control_points, dtype=float)
     n = int(nodes_per_piece)
     if n < 2:
         raise ValueError("nodes_per_piece: must be >= 2")
-    n_pieces = cp.shape[-3]
-    dirs = np.ones(n_pieces) if directions is None else np.asarray(directions, dtype=float)
     u_nodes = np.linspace(0.0, 1.0, n)
-    h = np.diff(u_nodes)
-    # Interior samples of every interval: the 3 Gauss-Legendre points (the middle one is the
-    # midpoint; also the quadrature of the arc length) and ``extra_samples`` more, evenly spaced.
     x_extra = np.linspace(0.0, 1.0, int(extra_samples) + 2)[1:-1]
     x_extra = x_extra[np.min(np.abs(x_extra[:, None] - _GL_X[None, :]), axis=1) > 1e-6]
     x_in = np.concatenate([_GL_X, x_extra])
-    order = np.argsort(x_in, kind="stable")
-    fast = kernels.compiled()
-    if fast is not None:
-        return _discretise_compiled(
-            fast, cp, u_nodes, x_in, order, dirs, conservative=conservative, yaw=yaw
-        )
+    return u_nodes, x_in, np.argsort(x_in, kind="stable")
+
+
+def _directions(n_pieces: int, directions: ArrayLike | None) -> FloatArray:
+    """``directions`` ``(P,)`` as floats, all +1 when None."""
+    return np.ones(n_pieces) if directions is None else np.asarray(directions, dtype=float)
+
+
+@dataclass(frozen=True)
+class _PieceSamples:
+    """Every piece sampled at its nodes and interior points; batch ``(*B, P)``.
+
+    ``points`` ``(*B, P, n, 2)``; ``k_node``, ``sp_node`` ``(*B, P, n)`` |K| and |B'(u)| at the
+    nodes; ``k_in``, ``sp_in`` ``(*B, P, n-1, S)`` at the sorted interior fractions ``x_in``
+    ``(S,)``; ``d1_node`` ``(*B, P, n, 2)``; ``ds`` ``(*B, P, n-1)`` each interval's arc length.
+    """
+
+    points: FloatArray
+    k_node: FloatArray
+    sp_node: FloatArray
+    d1_node: FloatArray
+    x_in: FloatArray
+    k_in: FloatArray
+    sp_in: FloatArray
+    ds: FloatArray
+
+
+def _sample_pieces(
+    cp: FloatArray, u_nodes: FloatArray, x_in: FloatArray, order: NDArray[np.intp]
+) -> _PieceSamples:
+    """Control points ``(*B, P, 4, 2)`` at the nodes and all interior samples, in one call."""
+    n, n_in = u_nodes.size, x_in.size
+    h = np.diff(u_nodes)
     u_in = (u_nodes[:-1, None] + h[:, None] * x_in[None, :]).ravel()
-    # One evaluation at the nodes and all interior samples together.
     u_all = np.concatenate([u_nodes, u_in])
     p_all, d1_all, d2_all = bezier_derivatives(cp, u_all)  # (*B, P, n + S(n-1), 2)
-    pts = p_all[..., :n, :]
-    n_in = x_in.size
     kap = np.abs(signed_curvature(d1_all, d2_all))
-    k_node = kap[..., :n]
     k_in = kap[..., n:].reshape(*kap.shape[:-1], n - 1, n_in)
     g = d1_all[..., n:, :]
     sp_in = np.hypot(g[..., 0], g[..., 1]).reshape(*g.shape[:-2], n - 1, n_in)
@@ -357,19 +362,19 @@ def discretise(
     ds = (sp_in[..., 0] * _GL_W[0] + sp_in[..., 1] * _GL_W[1] + sp_in[..., 2] * _GL_W[2]) * h
     if n_in > 3:
         x_in, k_in, sp_in = x_in[order], k_in[..., order], sp_in[..., order]
-    d1_nodes = d1_all[..., :n, :]
-    sp_node = np.hypot(d1_nodes[..., 0], d1_nodes[..., 1])  # (*B, P, n)
-    # The largest |K| of each interval as sampled (with the peak estimate), (*B, P, n-1).
-    k_int = peak_curvature(k_node, x_in, k_in)
-    k_cons = k_node.copy()
-    if conservative:
-        left, right = _interval_demands(k_node, x_in, k_in, sp_node, sp_in, k_int, yaw)
-        k_cons[..., :-1] = np.maximum(k_cons[..., :-1], left)
-        k_cons[..., 1:] = np.maximum(k_cons[..., 1:], right)
-    sag = 1.1 * k_int * ds * ds / 8.0  # (*B, P, n-1)
+    d1_node = d1_all[..., :n, :]
+    sp_node = np.hypot(d1_node[..., 0], d1_node[..., 1])
+    return _PieceSamples(p_all[..., :n, :], kap[..., :n], sp_node, d1_node, x_in, k_in, sp_in, ds)
 
-    batch = cp.shape[:-3]
+
+def _chain_rows(
+    k_cons: FloatArray, samples: _PieceSamples
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The pieces ``(*B, P, n)`` of a chain as one row of M = P (n - 1) + 1 nodes: ``kappa``,
+    ``s`` ``(*B, M)`` and ``points`` ``(*B, M, 2)``."""
+    batch, n_pieces, n = k_cons.shape[:-2], k_cons.shape[-2], k_cons.shape[-1]
     m = n_pieces * (n - 1) + 1
+    pts = samples.points
     kappa = np.empty((*batch, m))
     points = np.empty((*batch, m, 2))
     kappa[..., :-1] = k_cons[..., :-1].reshape(*batch, n_pieces * (n - 1))
@@ -380,48 +385,37 @@ def discretise(
     # At a via-point the curvature may jump (only G1 continuity): the join node takes both sides.
     kappa[..., joins] = np.maximum(k_cons[..., 1:, 0], k_cons[..., :-1, -1])
     s = np.zeros((*batch, m))
-    s[..., 1:] = np.cumsum(ds.reshape(*batch, n_pieces * (n - 1)), axis=-1)
+    s[..., 1:] = np.cumsum(samples.ds.reshape(*batch, n_pieces * (n - 1)), axis=-1)
+    return kappa, s, points
 
-    stop, piece, u0, u1 = _grid_layout(u_nodes, dirs)
-    kappa_max = k_int.max(axis=(-1, -2))
+
+def _regularity(cp: FloatArray, samples: _PieceSamples) -> FloatArray:
+    """:attr:`PathGrid.regularity` ``(*B,)`` of control points ``(*B, P, 4, 2)``."""
     legs = np.linalg.norm(np.diff(cp, axis=-2), axis=-1).sum(axis=-1)  # (*B, P)
-    speed_nodes = sp_node.min(axis=-1)  # (*B, P)
+    speed_nodes = samples.sp_node.min(axis=-1)  # (*B, P)
     regularity = speed_nodes / np.maximum(legs, 1e-12)  # (*B, P)
     # A cusp between two nodes: neighbouring tangents point apart (the direction of travel
     # reverses inside the interval), which the node speeds alone can miss.
-    dots = (d1_nodes[..., :-1, :] * d1_nodes[..., 1:, :]).sum(axis=-1)
-    regularity = np.where((dots < 0).any(axis=-1), 0.0, regularity).min(axis=-1)
-    sag_flat = sag.reshape(*batch, n_pieces * (n - 1))
-    return PathGrid(s, points, kappa, kappa_max, stop, piece, u0, u1, regularity, sag_flat)
-
-
-def _grid_layout(
-    u_nodes: FloatArray, dirs: FloatArray
-) -> tuple[NDArray[np.bool_], NDArray[np.intp], FloatArray, FloatArray]:
-    """The batch-independent fields of a grid: ``stop`` ``(M,)``, ``piece``, ``u0``, ``u1``
-    ``(M-1,)`` for pieces of ``u_nodes`` ``(n,)`` each, driven in directions ``dirs`` ``(P,)``."""
-    n, n_pieces = u_nodes.size, dirs.size
-    m = n_pieces * (n - 1) + 1
-    stop = np.zeros(m, dtype=bool)
-    stop[0] = stop[-1] = True
-    flips = np.flatnonzero(dirs[1:] != dirs[:-1])
-    stop[(flips + 1) * (n - 1)] = True
-    piece = np.repeat(np.arange(n_pieces), n - 1)
-    return stop, piece, np.tile(u_nodes[:-1], n_pieces), np.tile(u_nodes[1:], n_pieces)
+    d1 = samples.d1_node
+    dots = (d1[..., :-1, :] * d1[..., 1:, :]).sum(axis=-1)
+    return np.where((dots < 0).any(axis=-1), 0.0, regularity).min(axis=-1)
 
 
 def _discretise_compiled(
     fast: Any,
-    cp: FloatArray,
-    u_nodes: FloatArray,
-    x_in: FloatArray,
-    order: NDArray[np.intp],
-    dirs: FloatArray,
+    control_points: ArrayLike,
+    nodes_per_piece: int,
+    directions: ArrayLike | None = None,
     *,
-    conservative: bool,
-    yaw: bool,
+    conservative: bool = True,
+    yaw: bool = True,
+    extra_samples: int = 0,
 ) -> PathGrid:
-    """:func:`discretise` by the compiled kernel (:func:`fleetplan.kernels.discretise_pieces`)."""
+    """:func:`discretise` by the compiled kernel
+    (:func:`fleetplan.kernels.bezier.discretise_pieces`)."""
+    cp = np.asarray(control_points, dtype=float)
+    u_nodes, x_in, order = _grid_parameters(nodes_per_piece, extra_samples)
+    dirs = _directions(cp.shape[-3], directions)
     batch, n_pieces, n = cp.shape[:-3], cp.shape[-3], u_nodes.size
     rows = int(np.prod(batch))
     m = n_pieces * (n - 1) + 1
@@ -456,6 +450,66 @@ def _discretise_compiled(
         regularity.reshape(batch),
         sag.reshape(*batch, m - 1),
     )
+
+
+@kernels.dispatch(_discretise_compiled)
+def discretise(
+    control_points: ArrayLike,
+    nodes_per_piece: int,
+    directions: ArrayLike | None = None,
+    *,
+    conservative: bool = True,
+    yaw: bool = True,
+    extra_samples: int = 0,
+) -> PathGrid:
+    """Arc-length grid of a batch of piecewise-cubic paths.
+
+    ``control_points`` ``(*B, P, 4, 2)`` (P pieces, joined end to start); ``nodes_per_piece``
+    grid nodes per piece including both ends (the join node is shared); ``directions`` ``(P,)`` of
+    +1/-1 (default all +1). Returns a :class:`PathGrid` with M = P (n - 1) + 1 nodes.
+
+    ``conservative`` raises each node's curvature where a neighbouring interval needs it, so
+    that speed limits set at the nodes also hold at the sampled points between them (see
+    :func:`interval_demands`); ``yaw=False`` says no yaw-rate limit applies (that part of the rule
+    is skipped); ``extra_samples`` adds evenly spaced curvature samples inside every interval
+    to the rule's three (the arc lengths do not change, so neither does any timing the samples
+    find nothing to add to). Without ``conservative`` the node curvature is used as is (the
+    duration converges as fast, but the profile may exceed the radial limit between nodes).
+    """
+    cp = np.asarray(control_points, dtype=float)
+    u_nodes, x_in, order = _grid_parameters(nodes_per_piece, extra_samples)
+    dirs = _directions(cp.shape[-3], directions)
+    sm = _sample_pieces(cp, u_nodes, x_in, order)
+    # The largest |K| of each interval as sampled (with the peak estimate), (*B, P, n-1).
+    k_int = peak_curvature(sm.k_node, sm.x_in, sm.k_in)
+    k_cons = sm.k_node.copy()
+    if conservative:
+        left, right = interval_demands(
+            sm.k_node, sm.x_in, sm.k_in, sm.sp_node, sm.sp_in, k_int, yaw
+        )
+        k_cons[..., :-1] = np.maximum(k_cons[..., :-1], left)
+        k_cons[..., 1:] = np.maximum(k_cons[..., 1:], right)
+    kappa, s, points = _chain_rows(k_cons, sm)
+    stop, piece, u0, u1 = _grid_layout(u_nodes, dirs)
+    sag = 1.1 * k_int * sm.ds * sm.ds / 8.0  # (*B, P, n-1)
+    sag_flat = sag.reshape(*s.shape[:-1], s.shape[-1] - 1)
+    kappa_max = k_int.max(axis=(-1, -2))
+    return PathGrid(s, points, kappa, kappa_max, stop, piece, u0, u1, _regularity(cp, sm), sag_flat)
+
+
+def _grid_layout(
+    u_nodes: FloatArray, dirs: FloatArray
+) -> tuple[NDArray[np.bool_], NDArray[np.intp], FloatArray, FloatArray]:
+    """The batch-independent fields of a grid: ``stop`` ``(M,)``, ``piece``, ``u0``, ``u1``
+    ``(M-1,)`` for pieces of ``u_nodes`` ``(n,)`` each, driven in directions ``dirs`` ``(P,)``."""
+    n, n_pieces = u_nodes.size, dirs.size
+    m = n_pieces * (n - 1) + 1
+    stop = np.zeros(m, dtype=bool)
+    stop[0] = stop[-1] = True
+    flips = np.flatnonzero(dirs[1:] != dirs[:-1])
+    stop[(flips + 1) * (n - 1)] = True
+    piece = np.repeat(np.arange(n_pieces), n - 1)
+    return stop, piece, np.tile(u_nodes[:-1], n_pieces), np.tile(u_nodes[1:], n_pieces)
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from fleetplan.geometry.bezier import control_points_from_poses
 
@@ -156,7 +156,8 @@ class VehicleEncoding:
         )
 
     def decode(self, x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """``x`` ``(P, dim)`` -> control points ``(P, pieces, 4, 2)``, delay ``(P,)``, scale ``(P,)``."""
+        """``x`` ``(P, dim)`` -> control points ``(P, pieces, 4, 2)``, delay ``(P,)``, scale
+        ``(P,)``."""
         x = np.atleast_2d(np.asarray(x, dtype=float))
         n = x.shape[0]
         k = 2 * self.pieces
@@ -176,3 +177,32 @@ class VehicleEncoding:
             delay = np.zeros(n)
             scale = np.ones(n)
         return cp, delay, scale
+
+    def encode(
+        self, control_points: FloatArray, delay: ArrayLike = 0.0, scale: ArrayLike = 1.0
+    ) -> FloatArray:
+        """The particles ``(P, dim)`` that :meth:`decode` maps to ``control_points``
+        ``(P, pieces, 4, 2)`` (and to ``delay``, ``scale`` ``(P,)`` when ``timing`` is on).
+
+        The chains must be ones :meth:`decode` builds (from this start to this goal, each inner
+        control point along its end's tangent): d1 = |X1 - X0| and d2 = |X3 - X2| (eqs. 6-7),
+        and a via-point's heading is the tangent X3 - X2 of the piece that ends there (turned
+        back by pi in reverse), taken within pi of the initial via-point's heading.
+        """
+        cp = np.asarray(control_points, dtype=float).reshape(-1, self.pieces, 4, 2)
+        n = cp.shape[0]
+        d1 = np.linalg.norm(cp[:, :, 1] - cp[:, :, 0], axis=-1)
+        d2 = np.linalg.norm(cp[:, :, 3] - cp[:, :, 2], axis=-1)
+        parts = [np.stack([d1, d2], axis=-1).reshape(n, 2 * self.pieces)]
+        if self.n_via:
+            tangent = cp[:, :-1, 3] - cp[:, :-1, 2]  # (P, n_via, 2) into each via-point
+            flip = np.pi * (np.asarray(self.directions[:-1]) < 0)
+            heading = np.arctan2(tangent[..., 1], tangent[..., 0]) - flip
+            ref = self.via[:, 2]
+            heading = ref + (np.mod(heading - ref + np.pi, 2.0 * np.pi) - np.pi)
+            via = np.concatenate([cp[:, :-1, 3], heading[..., None]], axis=-1)
+            parts.append(via.reshape(n, 3 * self.n_via))
+        if self.timing:
+            parts.append(np.broadcast_to(np.asarray(delay, dtype=float), (n,))[:, None])
+            parts.append(np.broadcast_to(np.asarray(scale, dtype=float), (n,))[:, None])
+        return np.concatenate(parts, axis=1)

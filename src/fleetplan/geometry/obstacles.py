@@ -7,6 +7,7 @@ to the obstacle minus the vehicle radius", so negative means the disc overlaps t
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -15,6 +16,7 @@ import shapely
 from numpy.typing import NDArray
 
 from fleetplan import kernels
+from fleetplan.model.obstacles import Circle, Polygon
 
 FloatArray = NDArray[np.float64]
 
@@ -81,6 +83,71 @@ class Clearance:
     worst_obstacle: NDArray[np.intp]
 
 
+def _clearance_compiled(
+    fast: Any,
+    obstacles: ObstacleField,
+    points: FloatArray,
+    radius: float | FloatArray,
+    control_points: FloatArray | None = None,
+    bulge: FloatArray | None = None,
+) -> Clearance | object:
+    """:meth:`ObstacleField.clearance` by :func:`fleetplan.kernels.clearance.clearance_circles`;
+    polygons are numpy's (shapely's) alone."""
+    if obstacles.polygons:
+        return kernels.FALLBACK
+    r, m, _ = points.shape
+    radius = np.broadcast_to(np.asarray(radius, dtype=float), (r,))
+    out = Clearance(
+        np.empty(r), np.empty(r), np.empty(r, dtype=np.intp), np.empty(r, dtype=np.intp)
+    )
+    with_cp = control_points is not None
+    ws = (
+        np.zeros(4) if obstacles.workspace is None else np.asarray(obstacles.workspace, dtype=float)
+    )
+    fast.clearance_circles(
+        np.ascontiguousarray(points, dtype=float),
+        np.ascontiguousarray(radius),
+        obstacles.radii[None, :] + radius[:, None],
+        np.ascontiguousarray(obstacles.centers, dtype=float),
+        np.ascontiguousarray(control_points if with_cp else np.zeros((r, 1, 4, 2)), dtype=float),
+        with_cp,
+        np.zeros((r, m - 1)) if bulge is None else np.ascontiguousarray(bulge, dtype=float),
+        ws,
+        obstacles.workspace is not None,
+        out.violation,
+        out.worst,
+        out.worst_node,
+        out.worst_obstacle,
+    )
+    return out
+
+
+def _circle_segments_compiled(
+    fast: Any,
+    obstacles: ObstacleField,
+    points: FloatArray,
+    radius: FloatArray,
+    control_points: FloatArray | None,
+) -> tuple[FloatArray, NDArray[np.intp]]:
+    """:meth:`ObstacleField.circle_segments` by
+    :func:`fleetplan.kernels.clearance.circle_segments`."""
+    r, m, _ = points.shape
+    seg = np.full((r, m - 1), np.inf)
+    seg_which = np.zeros((r, m - 1), dtype=np.intp)
+    with_cp = control_points is not None
+    cp = control_points if with_cp else np.zeros((r, 1, 4, 2))
+    fast.circle_segments(
+        np.ascontiguousarray(points, dtype=float),
+        obstacles.radii[None, :] + radius[:, None],
+        np.ascontiguousarray(obstacles.centers, dtype=float),
+        np.ascontiguousarray(cp, dtype=float),
+        with_cp,
+        seg,
+        seg_which,
+    )
+    return seg, seg_which
+
+
 @dataclass(frozen=True)
 class ObstacleField:
     """Circles ``centers`` ``(C, 2)`` / ``radii`` ``(C,)``, polygons, and an optional workspace.
@@ -91,16 +158,22 @@ class ObstacleField:
 
     centers: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
     radii: FloatArray = field(default_factory=lambda: np.zeros(0))
-    polygons: tuple[Any, ...] = ()
+    polygons: tuple[shapely.Polygon, ...] = ()
     workspace: tuple[float, float, float, float] | None = None
     index_of_circle: tuple[int, ...] = ()
     index_of_polygon: tuple[int, ...] = ()
 
     @classmethod
-    def from_scenario(cls, scenario: Any) -> ObstacleField:
+    def from_model(
+        cls,
+        obstacles: Sequence[Circle | Polygon],
+        workspace: tuple[float, float, float, float] | None = None,
+    ) -> ObstacleField:
+        """The field of a scenario's ``obstacles`` (model Circle / Polygon items, in file order)
+        and its ``workspace`` (x0, y0, x1, y1 in m, or None for no boundary)."""
         centers, radii, polys, ic, ip = [], [], [], [], []
-        for k, obs in enumerate(scenario.obstacles):
-            if hasattr(obs, "center"):
+        for k, obs in enumerate(obstacles):
+            if isinstance(obs, Circle):
                 centers.append(obs.center)
                 radii.append(obs.radius)
                 ic.append(k)
@@ -113,7 +186,7 @@ class ObstacleField:
             np.asarray(centers, dtype=float).reshape(-1, 2),
             np.asarray(radii, dtype=float),
             tuple(polys),
-            None if scenario.workspace is None else tuple(scenario.workspace),
+            None if workspace is None else tuple(workspace),
             tuple(ic),
             tuple(ip),
         )
@@ -130,6 +203,7 @@ class ObstacleField:
             return self.index_of_circle[code]
         return self.index_of_polygon[code - len(self.radii)]
 
+    @kernels.dispatch(_clearance_compiled)
     def clearance(
         self,
         points: FloatArray,
@@ -149,34 +223,18 @@ class ObstacleField:
         """
         r, m, _ = points.shape
         radius = np.broadcast_to(np.asarray(radius, dtype=float), (r,))
-        fast = kernels.compiled()
-        if fast is not None and not self.polygons:
-            return self._clearance_compiled(fast, points, radius, control_points, bulge)
         per_node = np.full((r, m), np.inf)
         which = np.full((r, m), -2, dtype=np.intp)
         if len(self.radii):
-            # Segment between consecutive nodes against each centre: a path that crosses a small
-            # circle between two nodes is still caught.
-            seg, seg_which = self._circle_segments(points, radius, control_points)
-            if bulge is not None:
-                with np.errstate(invalid="ignore"):  # inf - inf at a piece that stops
-                    seg = seg - bulge
-            node = np.full((r, m), np.inf)
-            node_which = np.zeros((r, m), dtype=np.intp)
-            node[:, :-1], node_which[:, :-1] = seg, seg_which
-            better = seg < node[:, 1:]
-            node[:, 1:] = np.where(better, seg, node[:, 1:])
-            node_which[:, 1:] = np.where(better, seg_which, node_which[:, 1:])
-            per_node, which = node, node_which
-        if self.polygons:
+            per_node, which = self._circle_nodes(points, radius, control_points, bulge)
+        for j, poly in enumerate(self.polygons):
             flat = points.reshape(-1, 2)
-            for j, poly in enumerate(self.polygons):
-                dist = shapely.distance(poly.exterior, shapely.points(flat))
-                inside = shapely.contains_xy(poly, flat[:, 0], flat[:, 1])
-                signed = np.where(inside, -dist, dist).reshape(r, m) - radius[:, None]
-                better = signed < per_node
-                per_node = np.where(better, signed, per_node)
-                which = np.where(better, len(self.radii) + j, which)
+            dist = shapely.distance(poly.exterior, shapely.points(flat))
+            inside = shapely.contains_xy(poly, flat[:, 0], flat[:, 1])
+            signed = np.where(inside, -dist, dist).reshape(r, m) - radius[:, None]
+            better = signed < per_node
+            per_node = np.where(better, signed, per_node)
+            which = np.where(better, len(self.radii) + j, which)
         if self.workspace is not None:
             x0, y0, x1, y1 = self.workspace
             x, y = points[..., 0], points[..., 1]
@@ -195,83 +253,49 @@ class ObstacleField:
         worst = per_node[np.arange(r), worst_node]
         return Clearance(violation, worst, worst_node, which[np.arange(r), worst_node])
 
-    def _clearance_compiled(
+    def _circle_nodes(
         self,
-        fast: Any,
         points: FloatArray,
         radius: FloatArray,
         control_points: FloatArray | None,
         bulge: FloatArray | None,
-    ) -> Clearance:
-        """:meth:`clearance` without polygons by :func:`fleetplan.kernels.clearance_circles`."""
+    ) -> tuple[FloatArray, NDArray[np.intp]]:
+        """Each node's least clearance to any circle and which circle, ``(R, M)`` each: the
+        smaller of its two segments' (:meth:`circle_segments`, less the ``bulge``)."""
         r, m, _ = points.shape
-        out = Clearance(
-            np.empty(r), np.empty(r), np.empty(r, dtype=np.intp), np.empty(r, dtype=np.intp)
-        )
-        with_cp = control_points is not None
-        ws = np.zeros(4) if self.workspace is None else np.asarray(self.workspace, dtype=float)
-        fast.clearance_circles(
-            np.ascontiguousarray(points, dtype=float),
-            np.ascontiguousarray(radius),
-            self.radii[None, :] + radius[:, None],
-            np.ascontiguousarray(self.centers, dtype=float),
-            np.ascontiguousarray(
-                control_points if with_cp else np.zeros((r, 1, 4, 2)), dtype=float
-            ),
-            with_cp,
-            np.zeros((r, m - 1)) if bulge is None else np.ascontiguousarray(bulge, dtype=float),
-            ws,
-            self.workspace is not None,
-            out.violation,
-            out.worst,
-            out.worst_node,
-            out.worst_obstacle,
-        )
-        return out
+        # Segment between consecutive nodes against each centre: a path that crosses a small
+        # circle between two nodes is still caught.
+        seg, seg_which = self.circle_segments(points, radius, control_points)
+        if bulge is not None:
+            with np.errstate(invalid="ignore"):  # inf - inf at a piece that stops
+                seg = seg - bulge
+        node = np.full((r, m), np.inf)
+        node_which = np.zeros((r, m), dtype=np.intp)
+        node[:, :-1], node_which[:, :-1] = seg, seg_which
+        better = seg < node[:, 1:]
+        node[:, 1:] = np.where(better, seg, node[:, 1:])
+        node_which[:, 1:] = np.where(better, seg_which, node_which[:, 1:])
+        return node, node_which
 
-    def _circle_segments(
+    @kernels.dispatch(_circle_segments_compiled)
+    def circle_segments(
         self, points: FloatArray, radius: FloatArray, control_points: FloatArray | None
     ) -> tuple[FloatArray, NDArray[np.intp]]:
         """Smallest clearance of each node segment to any circle, and which: ``(R, M-1)`` each.
 
-        ``radius`` ``(R,)``.
+        ``points`` ``(R, M, 2)``, ``radius`` ``(R,)``; with ``control_points``
+        ``(R, P, 4, 2)`` only the pieces whose control hull comes near a circle are measured
+        (see :meth:`clearance`).
         """
-        r, m, _ = points.shape
         reach = self.radii[None, :] + radius[:, None]  # (R, C)
-        fast = kernels.compiled()
-        if fast is not None:
-            seg = np.full((r, m - 1), np.inf)
-            seg_which = np.zeros((r, m - 1), dtype=np.intp)
-            with_cp = control_points is not None
-            cp = control_points if with_cp else np.zeros((r, 1, 4, 2))
-            fast.circle_segments(
-                np.ascontiguousarray(points, dtype=float),
-                reach,
-                np.ascontiguousarray(self.centers, dtype=float),
-                np.ascontiguousarray(cp, dtype=float),
-                with_cp,
-                seg,
-                seg_which,
-            )
-            return seg, seg_which
         if control_points is None:
             a = points[:, :-1, None, :]
             b = points[:, 1:, None, :]
             d = segment_point_distance(a, b, self.centers[None, None]) - reach[:, None, :]
             return d.min(axis=-1), d.argmin(axis=-1)
-        pieces = control_points.shape[-3]
-        n = (m - 1) // pieces + 1
-        # Broad phase in two steps: the control points' bounding box (cheap, for all triples),
-        # then their convex hull (tighter) for the triples the box lets through.
-        lo = control_points.min(axis=-2)[:, :, None, :]  # (R, P, 1, 2)
-        hi = control_points.max(axis=-2)[:, :, None, :]
-        out = np.maximum(np.maximum(lo - self.centers, self.centers - hi), 0.0)  # (R, P, C, 2)
-        box = np.hypot(out[..., 0], out[..., 1])  # (R, P, C)
-        rows, piece, circ = np.nonzero(box < reach[:, None, :])
-        if rows.size:
-            hull = hull_distance(control_points[rows, piece], self.centers[circ][:, None, :])[:, 0]
-            keep = hull < reach[rows, circ]
-            rows, piece, circ = rows[keep], piece[keep], circ[keep]
+        r, m, _ = points.shape
+        n = (m - 1) // control_points.shape[-3] + 1
+        rows, piece, circ = self._near_pieces(control_points, reach)
         seg = np.full((r, m - 1), np.inf)
         seg_which = np.zeros((r, m - 1), dtype=np.intp)
         if rows.size:
@@ -291,8 +315,29 @@ class ObstacleField:
             seg_which.ravel()[flat[hit]] = np.repeat(circ, n - 1)[hit]
         return seg, seg_which
 
+    def _near_pieces(
+        self, control_points: FloatArray, reach: FloatArray
+    ) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]]:
+        """(row, piece, circle) triples ``(T,)`` each whose control hull comes within the reach
+        ``(R, C)`` of the circle, of ``control_points`` ``(R, P, 4, 2)``.
+
+        A broad phase in two steps: the control points' bounding box (cheap, for all triples),
+        then their convex hull (tighter) for the triples the box lets through.
+        """
+        lo = control_points.min(axis=-2)[:, :, None, :]  # (R, P, 1, 2)
+        hi = control_points.max(axis=-2)[:, :, None, :]
+        out = np.maximum(np.maximum(lo - self.centers, self.centers - hi), 0.0)  # (R, P, C, 2)
+        box = np.hypot(out[..., 0], out[..., 1])  # (R, P, C)
+        rows, piece, circ = np.nonzero(box < reach[:, None, :])
+        if rows.size:
+            hull = hull_distance(control_points[rows, piece], self.centers[circ][:, None, :])[:, 0]
+            keep = hull < reach[rows, circ]
+            rows, piece, circ = rows[keep], piece[keep], circ[keep]
+        return rows, piece, circ
+
     def polygon_hits(self, points: FloatArray, radius: float) -> NDArray[np.bool_]:
-        """Whether the polyline through ``points`` ``(R, M, 2)`` passes within ``radius`` of a polygon.
+        """Whether the polyline through ``points`` ``(R, M, 2)`` passes within ``radius`` of a
+        polygon.
 
         The node test in :meth:`clearance` can miss a thin polygon corner between two nodes; this
         tests the whole polyline exactly (used on final plans).

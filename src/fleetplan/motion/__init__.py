@@ -1,0 +1,3 @@
+"""Motion along a path: the minimum-time velocity profile under a vehicle's limits, and its
+samples in time (:mod:`.profile`).
+"""

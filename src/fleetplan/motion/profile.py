@@ -156,7 +156,8 @@ def forward_backward(
     return np.clip(v2, 0.0, None)
 
 
-def grid_profile(
+def _grid_profile_compiled(
+    fast: Any,
     grid: PathGrid,
     v_max: ArrayLike,
     a_t_max: ArrayLike,
@@ -165,39 +166,11 @@ def grid_profile(
     friction_ellipse: ArrayLike = False,
     yaw_rate_max: ArrayLike = np.inf,
     curvature_max: ArrayLike = np.inf,
-) -> GridProfile:
-    """Minimum-time profiles for a batch of path grids (batch ``B``); limits broadcast to ``B``."""
-    fast = kernels.compiled()
-    if fast is not None and not np.any(friction_ellipse):
-        return _grid_profile_compiled(
-            fast, grid, v_max, a_t_max, a_r_max, yaw_rate_max, curvature_max
-        )
-    ceil2 = speed_ceiling_squared(grid.kappa, v_max, a_r_max, yaw_rate_max)
-    ceil2 = np.where(grid.stop, 0.0, ceil2)
-    v2 = forward_backward(grid.s, ceil2, grid.kappa, a_t_max, a_r_max, friction_ellipse)
-    v = np.sqrt(v2)
-    ds = np.diff(grid.s, axis=-1)
-    vsum = v[..., :-1] + v[..., 1:]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        # Constant acceleration in the interval: its time is 2 ds / (v_i + v_{i+1}).
-        dt = np.where(ds > 0, 2.0 * ds / vsum, 0.0)
-        a = np.where(ds > 0, (v2[..., 1:] - v2[..., :-1]) / (2.0 * ds), 0.0)
-    t = np.zeros_like(v)
-    t[..., 1:] = np.cumsum(dt, axis=-1)
-    curvature_ok = grid.kappa_max <= np.asarray(curvature_max, dtype=float)
-    return GridProfile(grid.s, v, t, a, t[..., -1], curvature_ok)
-
-
-def _grid_profile_compiled(
-    fast: Any,
-    grid: PathGrid,
-    v_max: ArrayLike,
-    a_t_max: ArrayLike,
-    a_r_max: ArrayLike,
-    yaw_rate_max: ArrayLike,
-    curvature_max: ArrayLike,
-) -> GridProfile:
-    """:func:`grid_profile` (no friction ellipse) by :func:`fleetplan.kernels.profile_box`."""
+) -> GridProfile | object:
+    """:func:`grid_profile` by :func:`fleetplan.kernels.profile.profile_box`; the friction
+    ellipse is numpy's alone."""
+    if np.any(friction_ellipse):
+        return kernels.FALLBACK
     batch, m = grid.s.shape[:-1], grid.s.shape[-1]
     rows = int(np.prod(batch))
     lim = [
@@ -219,6 +192,34 @@ def _grid_profile_compiled(
     return GridProfile(
         grid.s, v.reshape(*batch, m), t, a.reshape(*batch, m - 1), t[..., -1], curvature_ok
     )
+
+
+@kernels.dispatch(_grid_profile_compiled)
+def grid_profile(
+    grid: PathGrid,
+    v_max: ArrayLike,
+    a_t_max: ArrayLike,
+    a_r_max: ArrayLike,
+    *,
+    friction_ellipse: ArrayLike = False,
+    yaw_rate_max: ArrayLike = np.inf,
+    curvature_max: ArrayLike = np.inf,
+) -> GridProfile:
+    """Minimum-time profiles for a batch of path grids (batch ``B``); limits broadcast to ``B``."""
+    ceil2 = speed_ceiling_squared(grid.kappa, v_max, a_r_max, yaw_rate_max)
+    ceil2 = np.where(grid.stop, 0.0, ceil2)
+    v2 = forward_backward(grid.s, ceil2, grid.kappa, a_t_max, a_r_max, friction_ellipse)
+    v = np.sqrt(v2)
+    ds = np.diff(grid.s, axis=-1)
+    vsum = v[..., :-1] + v[..., 1:]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # Constant acceleration in the interval: its time is 2 ds / (v_i + v_{i+1}).
+        dt = np.where(ds > 0, 2.0 * ds / vsum, 0.0)
+        a = np.where(ds > 0, (v2[..., 1:] - v2[..., :-1]) / (2.0 * ds), 0.0)
+    t = np.zeros_like(v)
+    t[..., 1:] = np.cumsum(dt, axis=-1)
+    curvature_ok = grid.kappa_max <= np.asarray(curvature_max, dtype=float)
+    return GridProfile(grid.s, v, t, a, t[..., -1], curvature_ok)
 
 
 @dataclass(frozen=True)
@@ -405,6 +406,46 @@ def sample_grid_points(
     return sample_grid_track(profile, points, None, times, delay, scale)[0]
 
 
+def _local_times(
+    profile: GridProfile, times: FloatArray, delay: ArrayLike, scale: ArrayLike
+) -> tuple[FloatArray, FloatArray]:
+    """Each row's own profile time at the common ``times`` ``(K,)``, ``(R, K)``, and its node
+    times ``(R, M)`` with an infinite duration's made finite (such a row stays at its start)."""
+    r = profile.s.shape[0]
+    delay = np.broadcast_to(np.asarray(delay, dtype=float), (r,))
+    scale = np.broadcast_to(np.asarray(scale, dtype=float), (r,))
+    local = scale[:, None] * (np.asarray(times, dtype=float)[None, :] - delay[:, None])
+    return local, np.where(np.isfinite(profile.t), profile.t, 1e12)
+
+
+def _sample_grid_track_compiled(
+    fast: Any,
+    profile: GridProfile,
+    points: FloatArray,
+    sagitta: FloatArray | None,
+    times: FloatArray,
+    delay: ArrayLike = 0.0,
+    scale: ArrayLike = 1.0,
+) -> tuple[FloatArray, FloatArray | None]:
+    """:func:`sample_grid_track` by :func:`fleetplan.kernels.profile.sample_track`."""
+    r, m = profile.s.shape
+    local, node_t = _local_times(profile, times, delay, scale)
+    pos = np.empty((r, local.shape[1], 2))
+    dev = np.empty(local.shape)
+    sag = np.zeros((r, m - 1)) if sagitta is None else np.asarray(sagitta, dtype=float)
+    fast.sample_track(
+        node_t,
+        *(np.ascontiguousarray(x, dtype=float) for x in (profile.s, profile.v, profile.a)),
+        np.ascontiguousarray(points, dtype=float),
+        np.ascontiguousarray(sag.reshape(r, m - 1)),
+        local,
+        pos,
+        dev,
+    )
+    return pos, (None if sagitta is None else dev)
+
+
+@kernels.dispatch(_sample_grid_track_compiled)
 def sample_grid_track(
     profile: GridProfile,
     points: FloatArray,
@@ -424,25 +465,7 @@ def sample_grid_track(
     interpolated along the chord. Infinite-duration rows stay at their start.
     """
     r, m = profile.s.shape
-    delay = np.broadcast_to(np.asarray(delay, dtype=float), (r,))
-    scale = np.broadcast_to(np.asarray(scale, dtype=float), (r,))
-    local = scale[:, None] * (np.asarray(times, dtype=float)[None, :] - delay[:, None])  # (R, K)
-    node_t = np.where(np.isfinite(profile.t), profile.t, 1e12)
-    fast = kernels.compiled()
-    if fast is not None:
-        pos = np.empty((r, local.shape[1], 2))
-        dev = np.empty(local.shape)
-        sag = np.zeros((r, m - 1)) if sagitta is None else np.asarray(sagitta, dtype=float)
-        fast.sample_track(
-            node_t,
-            *(np.ascontiguousarray(x, dtype=float) for x in (profile.s, profile.v, profile.a)),
-            np.ascontiguousarray(points, dtype=float),
-            np.ascontiguousarray(sag.reshape(r, m - 1)),
-            local,
-            pos,
-            dev,
-        )
-        return pos, (None if sagitta is None else dev)
+    local, node_t = _local_times(profile, times, delay, scale)
     # One searchsorted for all rows: shift row r by r * span so the rows stay sorted end to end.
     span = float(node_t[:, -1].max(initial=0.0) + np.abs(local).max(initial=0.0) + 1.0)
     offset = span * np.arange(r)[:, None]
