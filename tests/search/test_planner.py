@@ -14,12 +14,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fleetplan.geometry.obstacles import ObstacleField
 from fleetplan.model.result import SAMPLE_FIELDS, load_result
 from fleetplan.model.scenario import Scenario
-from fleetplan.planner import plan
-from fleetplan.routing.via import initial_encodings
-from fleetplan.search.cost import CostSettings, FleetCost, VehicleSpec
+from fleetplan.planner import BUILD_RESERVE_MAX, BUILD_SECONDS_PER_SAMPLE, compile_problem, plan
+from fleetplan.search.candidate import Candidate
+from fleetplan.search.context import SearchContext
+from fleetplan.search.cost import CostSettings, FleetCost
 from fleetplan.verification.judge import verify
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "examples" / "scenarios"
@@ -143,8 +143,6 @@ def test_time_limit_leaves_time_to_build_the_final_plan(paper: Scenario) -> None
     """With a time limit the search ends early by the build reserve (BUILD_SECONDS_PER_SAMPLE
     per vehicle and result sample, for twice the longest time alone; at most a fifth of the
     limit), so that the final plan is built and checked within the limit."""
-    from fleetplan.planner import BUILD_RESERVE_MAX, BUILD_SECONDS_PER_SAMPLE
-
     sc = paper.with_planner(iterations=100_000)
     limit, dt = 1.5, 0.001
     p = plan(sc, seed=0, time_limit=limit, dt=dt)
@@ -162,13 +160,13 @@ def test_time_limit_leaves_time_to_build_the_final_plan(paper: Scenario) -> None
 
 # -- vectorised swarm evaluation -------------------------------------------------------------------
 def joint_cost(sc: Scenario, timing: bool = True) -> FleetCost:
-    """The joint search's FleetCost, built as :func:`fleetplan.planner.plan` builds it."""
+    """The joint search's FleetCost, built as :func:`fleetplan.planner.plan` builds it (with the
+    scenario's own time step, not the widened search step)."""
     cfg = sc.planner
-    obstacles = ObstacleField.from_scenario(sc)
-    n = len(sc.vehicles)
-    encodings = initial_encodings(sc, obstacles)
+    problem = compile_problem(sc)
+    start = Candidate.of(problem.encodings, [e.initial() for e in problem.encodings])
     if timing:
-        encodings = [e.with_timing(True, 2.5) for e in encodings]
+        start = start.with_timing(2.5)
     settings = CostSettings(
         kind=cfg.cost,
         nodes_per_piece=cfg.nodes_per_piece,
@@ -177,8 +175,8 @@ def joint_cost(sc: Scenario, timing: bool = True) -> FleetCost:
         k_nd_restricted=cfg.k_nd_restricted,
         k_nd_safe=cfg.k_nd_safe,
     )
-    specs = [VehicleSpec.from_scenario(sc, i) for i in range(n)]
-    return FleetCost(specs, encodings, sc.separation_matrix(), obstacles, settings)
+    ctx = SearchContext(problem, settings, np.random.default_rng(0))
+    return ctx.fleet_cost(start.encodings, range(problem.size))
 
 
 @pytest.mark.parametrize("cost", ["makespan", "paper"])

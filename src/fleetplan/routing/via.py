@@ -28,7 +28,8 @@ reverse) for the solo search to choose from.
 from __future__ import annotations
 
 import heapq
-from typing import Any
+from collections.abc import Sequence
+from types import SimpleNamespace
 
 import numpy as np
 import shapely
@@ -37,6 +38,10 @@ from numpy.typing import NDArray
 from fleetplan import kernels
 from fleetplan.geometry.encoding import VehicleEncoding
 from fleetplan.geometry.obstacles import ObstacleField, segment_point_distance
+from fleetplan.model.limits import Limits
+from fleetplan.model.vehicle import Vehicle
+from fleetplan.routing.car.collision import Collider, clear_length
+from fleetplan.routing.car.routes import car_route
 
 FloatArray = NDArray[np.float64]
 
@@ -60,8 +65,10 @@ TIGHT_RESOLUTION = 0.1
 TIGHT_EXPANSIONS_FACTOR = 5
 
 
-def initial_encodings(scenario: Any, obstacles: ObstacleField) -> list[VehicleEncoding]:
-    """One encoding per vehicle (see the module docstring).
+def initial_encodings(
+    vehicles: Sequence[Vehicle], separation: FloatArray, obstacles: ObstacleField
+) -> list[VehicleEncoding]:
+    """One encoding per vehicle (see the module docstring); ``separation`` ``(V, V)`` (m).
 
     Head-on pairs: a single cubic whose start and goal headings lie along its chord cannot leave
     that line, whatever (d1, d2), and two vehicles driving opposite ways along (nearly) one line
@@ -72,10 +79,10 @@ def initial_encodings(scenario: Any, obstacles: ObstacleField) -> list[VehicleEn
         route_encoding(
             np.asarray(v.start, dtype=float), np.asarray(v.goal, dtype=float), v.radius, obstacles
         )
-        for v in scenario.vehicles
+        for v in vehicles
     ]
-    sep = scenario.separation_matrix()
-    for i in head_on_vehicles(scenario, encodings, sep):
+    sep = np.asarray(separation, dtype=float)
+    for i in head_on_vehicles(encodings, sep):
         encodings[i] = keep_right_encoding(encodings[i], float(sep[i].max(initial=0.0)), obstacles)
     return encodings
 
@@ -91,8 +98,9 @@ def _straight(enc: VehicleEncoding, tol: float = 0.05) -> bool:
     )
 
 
-def head_on_vehicles(scenario: Any, encodings: list[VehicleEncoding], sep: FloatArray) -> list[int]:
-    """Vehicles on a straight single piece that meet another one head-on along its line."""
+def head_on_vehicles(encodings: Sequence[VehicleEncoding], sep: FloatArray) -> list[int]:
+    """Vehicles on a straight single piece that meet another one head-on along its line
+    (closer than the separation ``sep`` ``(V, V)``)."""
     out = []
     n = len(encodings)
     for i in range(n):
@@ -197,7 +205,6 @@ class Router:
     against circles use the distance from the centre to the segment, with a hair of tolerance so
     that edges tangent to a grown circle are allowed.
     """
-
     def __init__(self, obstacles: ObstacleField, radius: float) -> None:
         self.obstacles = obstacles
         self.radius = radius
@@ -237,24 +244,7 @@ class Router:
         """Which segments a-b ``(E, 2)`` miss every grown obstacle (eqs. 18-19, vectorised)."""
         free = np.ones(len(a), dtype=bool)
         if len(self.reach):
-            allowed = self.reach * (1 - 1e-6)
-            fast = kernels.compiled()
-            if fast is not None:
-                fast.segments_clear(
-                    np.ascontiguousarray(a, dtype=float),
-                    np.ascontiguousarray(b, dtype=float),
-                    np.ascontiguousarray(self.centers, dtype=float),
-                    allowed,
-                    free,
-                )
-            else:
-                # All centres at once for a block of segments: a query of one segment is one
-                # call, and a block of E x C distances keeps memory bounded.
-                block = max(1, SEGMENT_BLOCK // len(self.reach))
-                for lo in range(0, len(a), block):
-                    sl = slice(lo, lo + block)
-                    d = segment_point_distance(a[sl, None], b[sl, None], self.centers[None])
-                    free[sl] = np.all(d >= allowed, axis=1)
+            free = segments_clear_of_circles(a, b, self.centers, self.reach * (1 - 1e-6))
         if self.polys and np.any(free):
             idx = np.flatnonzero(free)
             lines = shapely.linestrings(np.stack([a[idx], b[idx]], axis=1))
@@ -300,6 +290,38 @@ class Router:
             out.append(self.nodes[u].copy())
             u = int(prev[u])
         return out[::-1]
+
+
+def _segments_clear_compiled(
+    fast: SimpleNamespace, a: FloatArray, b: FloatArray, centers: FloatArray, allowed: FloatArray
+) -> NDArray[np.bool_]:
+    """:func:`segments_clear_of_circles` by the compiled kernel."""
+    free = np.ones(len(a), dtype=bool)
+    fast.segments_clear(
+        np.ascontiguousarray(a, dtype=float),
+        np.ascontiguousarray(b, dtype=float),
+        np.ascontiguousarray(centers, dtype=float),
+        allowed,
+        free,
+    )
+    return free
+
+
+@kernels.dispatch(_segments_clear_compiled)
+def segments_clear_of_circles(
+    a: FloatArray, b: FloatArray, centers: FloatArray, allowed: FloatArray
+) -> NDArray[np.bool_]:
+    """Which segments a-b ``(E, 2)`` keep at least ``allowed`` ``(C,)`` from every centre
+    ``(C, 2)``: ``(E,)``."""
+    free = np.ones(len(a), dtype=bool)
+    # All centres at once for a block of segments: a query of one segment is one call, and a
+    # block of E x C distances keeps memory bounded.
+    block = max(1, SEGMENT_BLOCK // len(allowed))
+    for lo in range(0, len(a), block):
+        sl = slice(lo, lo + block)
+        d = segment_point_distance(a[sl, None], b[sl, None], centers[None])
+        free[sl] = np.all(d >= allowed, axis=1)
+    return free
 
 
 _ROUTERS: dict[tuple[int, float], Router] = {}
@@ -484,7 +506,7 @@ def car_encoding(
     start: FloatArray,
     goal: FloatArray,
     radius: float,
-    lim: Any,
+    lim: Limits,
     obstacles: ObstacleField,
     expansions: int = CAR_EXPANSIONS,
     *,
@@ -493,7 +515,7 @@ def car_encoding(
     resolution: float | None = None,
     from_goal: bool = False,
 ) -> VehicleEncoding | None:
-    """A car's route from :func:`fleetplan.routing.car.carpath.car_route` as an encoding, or None.
+    """A car's route from :func:`fleetplan.routing.car.routes.car_route` as an encoding, or None.
 
     Only for vehicles with ``curvature_max`` (a turning radius). The route is planned with a
     radius ``radius_factor`` (default 10 %) above the turning radius, so that the cubic pieces
@@ -504,8 +526,6 @@ def car_encoding(
     and its heading by 0.2 rad or, on pieces shorter than 1 m, in proportion (a shuffle's short
     pieces turn little, so a larger change of heading would only break their curvature limit).
     """
-    from fleetplan.routing.car.carpath import car_route
-
     if lim.curvature_max is None:
         return None
     r_turn = 1.0 / lim.curvature_max
@@ -538,13 +558,13 @@ def car_encoding(
 
 
 def candidate_encodings(
-    scenario: Any,
+    v: Vehicle,
+    lim: Limits,
     obstacles: ObstacleField,
-    i: int,
     expansions: int = CAR_EXPANSIONS,
     tight_expansions: int | None = None,
 ) -> list[VehicleEncoding]:
-    """Every route shape the solo search tries for vehicle i.
+    """Every route shape the solo search tries for vehicle ``v`` under its limits ``lim``.
 
     A vehicle with a turning radius also gets the route of a hybrid A* search with
     Reeds-Shepp paths (:func:`car_encoding`, with a budget of ``expansions`` cells; a tight
@@ -562,11 +582,9 @@ def candidate_encodings(
     fine enough (:data:`TIGHT_RESOLUTION`) for the short back-and-forth pieces that turn a car
     round where it stands, searched from the tighter end.
     """
-    v = scenario.vehicles[i]
     start = np.asarray(v.start, dtype=float)
     goal = np.asarray(v.goal, dtype=float)
     first = route_encoding(start, goal, v.radius, obstacles)
-    lim = scenario.vehicle_limits(i)
     if not lim.allow_reverse:
         car = _car_or_tight(v, lim, obstacles, expansions, tight_expansions)
         return [first] if car is None else [first, car]
@@ -593,7 +611,7 @@ def candidate_encodings(
 
 
 def _car_or_tight(
-    v: Any, lim: Any, obstacles: ObstacleField, expansions: int, tight_expansions: int | None
+    v: Vehicle, lim: Limits, obstacles: ObstacleField, expansions: int, tight_expansions: int | None
 ) -> VehicleEncoding | None:
     """Vehicle ``v``'s car route, or its tight route (see :func:`candidate_encodings`)."""
     if lim.curvature_max is None:
@@ -647,26 +665,21 @@ def free_travel(
     A car's path leaves and enters a pose along its heading, so a small value means the pose is
     boxed in: leaving it would take many back-and-forth shuffles.
     """
-    from fleetplan.routing.car.carpath import _clear_length, _Collider
-
     signs = (1.0, -1.0) if allow_reverse else (1.0,)
     # Arcs of the turning radius 1 / curvature_max with a fractional steer: curvature steer * k.
     steer = np.tile(np.linspace(-1.0, 1.0, steers), len(signs))  # (A,)
     lengths = np.repeat(signs, steers) * reach  # (A,), negative in reverse
-    collider = _Collider(obstacles, radius, 0.0)
-    clear = _clear_length(
-        np.asarray(pose, dtype=float), steer, lengths, 1 / curvature_max, collider
-    )
+    collider = Collider(obstacles, radius, 0.0)
+    clear = clear_length(np.asarray(pose, dtype=float), steer, lengths, 1 / curvature_max, collider)
     return float(min(clear.max(), reach))
 
 
-def _free_ends(v: Any, lim: Any, obstacles: ObstacleField, reach: float) -> dict[str, float]:
+def _free_ends(v: Vehicle, lim: Limits, obstacles: ObstacleField, reach: float) -> dict[str, float]:
     """:func:`free_travel` (at most ``reach``) from vehicle ``v``'s start and goal."""
-    from fleetplan.routing.car.carpath import _Collider
 
     out: dict[str, float] = {}
     # A pose where a disc that much larger fits is free to move that far in any direction.
-    roomy = _Collider(obstacles, v.radius + reach, 0.0)
+    roomy = Collider(obstacles, v.radius + reach, 0.0)
     for name, pose in (("start", v.start), ("goal", v.goal)):
         if roomy.free(np.asarray(pose[:2], dtype=float)[None, None])[0]:
             out[name] = reach
@@ -682,12 +695,14 @@ def _free_ends(v: Any, lim: Any, obstacles: ObstacleField, reach: float) -> dict
     return out
 
 
-def boxed_in(scenario: Any, obstacles: ObstacleField) -> dict[str, dict[str, float]]:
+def boxed_in(
+    vehicles: Sequence[Vehicle], limits: Sequence[Limits], obstacles: ObstacleField
+) -> dict[str, dict[str, float]]:
     """Vehicles with a turning radius whose start or goal is boxed in (:func:`free_travel`
-    below :data:`BOXED_TRAVEL_M`): vehicle id -> {"start" or "goal": metres}."""
+    below :data:`BOXED_TRAVEL_M`): vehicle id -> {"start" or "goal": metres}. ``limits``: one
+    per vehicle (the defaults with its override)."""
     out: dict[str, dict[str, float]] = {}
-    for i, v in enumerate(scenario.vehicles):
-        lim = scenario.vehicle_limits(i)
+    for v, lim in zip(vehicles, limits):
         if lim.curvature_max is None:
             continue
         found = {

@@ -33,18 +33,23 @@ separation is then what the vehicles do.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from types import SimpleNamespace
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from fleetplan import kernels
-from fleetplan.geometry.bezier import discretise
+from fleetplan.geometry.bezier import PathGrid, discretise
 from fleetplan.geometry.encoding import VehicleEncoding
 from fleetplan.geometry.obstacles import ObstacleField
+from fleetplan.model.limits import Limits
+from fleetplan.model.vehicle import Vehicle
 from fleetplan.motion.profile import GridProfile, grid_profile, sample_grid_track
 
 FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+_Batch = TypeVar("_Batch")
 
 INFEASIBLE = 1.0e3
 #: Smallest |B'(u)| of a piece, relative to its control-polygon length, that the search accepts.
@@ -55,7 +60,7 @@ MIN_REGULARITY = 0.05
 #: Extra separation the search asks for (m) by default. The final plan either keeps the search
 #: grid's timing (then it is exactly what was checked, up to the polyline sagitta, which the
 #: check subtracts) or takes the fine grid's slightly faster timing when that passes too (see
-#: ``fleetplan.planner.build_plan``); the margin absorbs rounding, and the planner raises it
+#: ``fleetplan.search.build.build_plan``); the margin absorbs rounding, and the planner raises it
 #: and searches again if the final check still finds a pair too close.
 SEARCH_MARGIN = 1.0e-2
 
@@ -100,12 +105,11 @@ class VehicleSpec:
         return float(np.hypot(self.a_t_max, self.a_r_max))
 
     @classmethod
-    def from_scenario(cls, scenario: Any, i: int) -> VehicleSpec:
-        lim = scenario.vehicle_limits(i)
-        veh = scenario.vehicles[i]
+    def from_model(cls, vehicle: Vehicle, lim: Limits) -> VehicleSpec:
+        """The spec of ``vehicle`` under its limits ``lim`` (the defaults with its override)."""
         return cls(
-            veh.id,
-            float(veh.radius),
+            vehicle.id,
+            float(vehicle.radius),
             float(lim.v_max),
             float(lim.a_t_max),
             float(lim.a_r_max),
@@ -212,6 +216,37 @@ class Evaluation:
         return self.violation <= 0.0
 
 
+@dataclass(frozen=True)
+class Track:
+    """One vehicle's search-grid timing for ``P`` particles: its path ``grid`` (``points``
+    ``(P, M, 2)``), minimum-time ``profile`` on it, departure ``delay`` ``(P,)`` s and speed
+    ``scale`` ``(P,)``."""
+
+    grid: PathGrid
+    profile: GridProfile
+    delay: FloatArray
+    scale: FloatArray
+
+    @property
+    def finish(self) -> FloatArray:
+        """Finish times ``(P,)`` s: departure + duration / speed scale."""
+        return self.delay + self.profile.duration / self.scale
+
+
+@dataclass(frozen=True)
+class _TrafficWindows:
+    """The planned vehicles' samples padded to ``cap`` samples, computed once per FleetCost:
+    ``positions`` ``(G, cap, 2)``, interval deviation bounds ``deviation`` ``(G, cap-1)`` and
+    their running maximum ``running`` ``(G, cap-1)``, window ``boxes`` ``(G, n_cap, 4)`` and
+    ``present`` ``(G, n_cap)`` (the window starts before the vehicle leaves the picture)."""
+
+    positions: FloatArray
+    deviation: FloatArray
+    running: FloatArray
+    boxes: FloatArray
+    present: BoolArray
+
+
 class FleetCost:
     """Evaluates particles of the free vehicles' decision variables (see module docstring).
 
@@ -238,7 +273,7 @@ class FleetCost:
         self.slices = [slice(int(b - e.dim), int(b)) for b, e in zip(ends, encodings)]
         self.dim = int(ends[-1]) if len(ends) else 0
         self.evaluations = 0
-        self._traffic_cache: tuple[FloatArray, ...] | None = None  # see _against_traffic
+        self._traffic_cache: _TrafficWindows | None = None  # see _traffic_windows
         self._a_bound = np.array([s.a_bound for s in specs])
         self._limits = np.array(
             [
@@ -267,8 +302,8 @@ class FleetCost:
 
     def profiles(
         self, x: FloatArray, decoded: list[tuple[FloatArray, FloatArray, FloatArray]] | None = None
-    ) -> list[tuple[Any, GridProfile, FloatArray, FloatArray]]:
-        """Per free vehicle: (grid, profile, delay, scale) for particles ``x`` ``(P, dim)``.
+    ) -> list[Track]:
+        """Per free vehicle: its :class:`Track` for particles ``x`` ``(P, dim)``.
 
         Vehicles whose paths have the same pieces and directions are discretised and profiled
         together in one batch of P x (group size) rows. ``decoded`` is :meth:`decode` of ``x``
@@ -279,7 +314,7 @@ class FleetCost:
         groups: dict[tuple[int, ...], list[int]] = {}
         for i, enc in enumerate(self.encodings):
             groups.setdefault(enc.directions, []).append(i)
-        out: list[Any] = [None] * len(self.encodings)
+        out: list[Track | None] = [None] * len(self.encodings)
         for directions, members in groups.items():
             decoded = [decoded_all[i] for i in members]
             cp = np.concatenate([d[0] for d in decoded])  # (G*P, pieces, 4, 2), vehicle-major
@@ -287,7 +322,7 @@ class FleetCost:
             yaw = bool(np.isfinite(lim[:, 4]).any())
             nodes = search_nodes(self.settings.nodes_per_piece, len(directions))
             # Conservative curvature: the final plan can then follow this very timing (see
-            # fleetplan.planner.build_plan), so what the search checked is what is driven.
+            # fleetplan.search.build.build_plan), so what the search checked is what is driven.
             grid = discretise(cp, nodes, directions, yaw=yaw)
             rows = np.repeat(lim, p, axis=0)
             prof = grid_profile(
@@ -301,8 +336,8 @@ class FleetCost:
             )
             for g, i in enumerate(members):
                 sl = slice(g * p, (g + 1) * p)
-                out[i] = (_take(grid, sl), _take(prof, sl), decoded[g][1], decoded[g][2])
-        return out
+                out[i] = Track(_take(grid, sl), _take(prof, sl), decoded[g][1], decoded[g][2])
+        return [t for t in out if t is not None]
 
     def evaluate(self, x: FloatArray) -> Evaluation:
         x = np.atleast_2d(np.asarray(x, dtype=float))
@@ -310,10 +345,11 @@ class FleetCost:
         self.evaluations += p
         decoded = self.decode(x)
         parts = self.profiles(x, decoded)
-        finish = np.stack([d + prof.duration / s for _, prof, d, s in parts], axis=1)  # (P, F)
+        finish = np.stack([t.delay + t.profile.duration / t.scale for t in parts], axis=1)  # (P, F)
         violation = np.zeros(p)
         cps = [d[0] for d in decoded]
-        for k, ((grid, prof, _, _), spec) in enumerate(zip(parts, self.specs)):
+        for k, (track, spec) in enumerate(zip(parts, self.specs)):
+            grid, prof = track.grid, track.profile
             # The fine final grid sees curvature peaks between the search nodes: keep a margin.
             kmax = spec.curvature_max * (1.0 - self.settings.curvature_margin)
             bad_curv = grid.kappa_max > kmax
@@ -353,7 +389,7 @@ class FleetCost:
         return self.evaluate(x).cost
 
     def _separation(
-        self, parts: list[Any], horizon: float, p: int
+        self, parts: list[Track], horizon: float, p: int
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Closest approach minus separation, closest distance, and violation, each ``(P,)``."""
         dt = self.settings.dt_check
@@ -366,8 +402,8 @@ class FleetCost:
         k = int(np.ceil(horizon / dt)) + 2
         times = np.arange(k) * dt
         tracks = [
-            sample_grid_track(prof, grid.points, grid.sagitta, times, delay, scale)
-            for grid, prof, delay, scale in parts
+            sample_grid_track(t.profile, t.grid.points, t.grid.sagitta, times, t.delay, t.scale)
+            for t in parts
         ]
         pos = [p_ for p_, _ in tracks]  # F x (P, K, 2)
         sample_dev = [e for _, e in tracks]  # F x (P, K)
@@ -425,99 +461,153 @@ class FleetCost:
         assert self.traffic is not None
         w = self.settings.window
         n_win = int(np.ceil((k - 1) / w))
-        pad = n_win * w + 1 - k
         need = n_win * w + 1
-        # The planned vehicles do not move between swarm iterations: their padded samples, the
-        # deviation bound of every sample interval and the window boxes are computed once, for
-        # a horizon rounded up (the swarm's horizon changes with every batch), and each batch
-        # uses their first ``need`` samples. Past its last sample a planned vehicle holds still,
-        # so a window's box does not depend on how far the padding goes.
-        cached = self._traffic_cache
-        if cached is None or cached[0].shape[1] < need:
-            cap = int(np.ceil(n_win / TRAFFIC_BLOCK)) * TRAFFIC_BLOCK * w + 1
-            traffic = self.traffic.padded(cap)  # (G, cap, 2)
-            e = self.traffic.padded_deviation(cap)  # (G, cap)
-            t_dev = self.traffic.a_bound[:, None] * dt * dt / 8.0 + np.maximum(e[:, :-1], e[:, 1:])
-            n_cap = (cap - 1) // w
-            # Windows that start at or after a vehicle's ``until`` have nothing to check.
-            present = (np.arange(n_cap) * w)[None, :] < np.asarray(self.traffic.until)[:, None]
-            # Running maximum of the deviation bound: the largest over any first ``need``.
-            t_dev_run = np.maximum.accumulate(t_dev, axis=1)
-            cached = (traffic, t_dev, _window_boxes(traffic, w, n_cap), present, t_dev_run)
-            self._traffic_cache = cached
-        traffic, t_dev, t_win, present, t_dev_run = cached
-        t_dev_max = np.ascontiguousarray(t_dev_run[:, need - 2])
-        fast = kernels.compiled()
-        if fast is None:  # the numpy code below takes whole arrays: cut them to this horizon
-            traffic, t_dev = traffic[:, :need], t_dev[:, : need - 1]
-            t_win, present = t_win[:, :n_win], present[:, :n_win]
+        windows = self._traffic_windows(need, n_win, dt)
+        t_dev_max = np.ascontiguousarray(windows.running[:, need - 2])
         until = np.asarray(self.traffic.until, dtype=float)
         for i, cand in enumerate(pos):
-            margin = self.settings.margin
-            if fast is not None:
-                fast.traffic_intervals(
-                    np.ascontiguousarray(cand),
-                    np.ascontiguousarray(sample_dev[i]),
-                    float(self._a_bound[i] * dt * dt / 8.0),
-                    traffic,
-                    t_dev,
-                    t_win,
-                    present,
-                    until,
-                    np.ascontiguousarray(self.traffic.separation[i], dtype=float),
-                    t_dev_max,
-                    margin,
-                    w,
-                    n_win,
-                    dt,
-                    closest,
-                    min_dist,
-                    violation,
-                )
-                continue
-            c_dev = self._interval_deviation(i, sample_dev[i], dt)  # (P, K-1)
-            if pad:
-                cand = np.concatenate([cand, np.repeat(cand[:, -1:], pad, axis=1)], axis=1)
-                # Held at the goal (a node of the path): only the time-chord term remains.
-                hold = np.full((c_dev.shape[0], pad), self._a_bound[i] * dt * dt / 8.0)
-                c_dev = np.concatenate([c_dev, hold], axis=1)
-            # The exact test subtracts both deviation bounds, so the boxes must be compared with
-            # them added, or windows in that band would be skipped.
-            c_dev_max = c_dev.max(axis=1)
-            band = margin + c_dev_max[:, None, None] + t_dev_max[None, :, None] + 1e-9  # (P, G, 1)
-            c_win = _window_boxes(cand, w, n_win)  # (P, n_win, 4)
-            reach = self.traffic.separation[i][None, :, None] + band
-            gap_x = np.maximum(
-                c_win[:, None, :, 0] - t_win[None, :, :, 2],
-                t_win[None, :, :, 0] - c_win[:, None, :, 2],
+            traffic_intervals(
+                cand,
+                sample_dev[i],
+                float(self._a_bound[i] * dt * dt / 8.0),
+                windows,
+                until,
+                np.ascontiguousarray(self.traffic.separation[i], dtype=float),
+                t_dev_max,
+                SimpleNamespace(margin=self.settings.margin, w=w, n_win=n_win, dt=dt),
+                (closest, min_dist, violation),
             )
-            gap_y = np.maximum(
-                c_win[:, None, :, 1] - t_win[None, :, :, 3],
-                t_win[None, :, :, 1] - c_win[:, None, :, 3],
-            )
-            near = (gap_x < reach) & (gap_y < reach) & present[None]  # (P, G, n_win)
-            pi, gi, wi = np.nonzero(near)
-            if not pi.size:
-                continue
-            steps = wi[:, None] * w + np.arange(w + 1)[None, :]  # (T, w+1)
-            rel = cand[pi[:, None], steps] - traffic[gi[:, None], steps]  # (T, w+1, 2)
-            ints = steps[:, :-1]
-            dmin = (
-                interval_min_distance(rel) - c_dev[pi[:, None], ints] - t_dev[gi[:, None], ints]
-            )  # (T, w)
-            # A window that straddles ``until``: its later intervals are not checked.
-            dmin[ints >= np.asarray(self.traffic.until)[gi][:, None]] = np.inf
-            gap = dmin - self.traffic.separation[i][gi][:, None]
-            deficit = np.clip(margin - gap, 0.0, None)
-            np.minimum.at(closest, pi, gap.min(axis=1))
-            np.minimum.at(min_dist, pi, dmin.min(axis=1))
-            violation += np.bincount(pi, deficit.sum(axis=1) * dt, minlength=violation.size)
-            worst = np.zeros(violation.size)
-            np.maximum.at(worst, pi, deficit.max(axis=1))
-            violation += worst
+
+    def _traffic_windows(self, need: int, n_win: int, dt: float) -> _TrafficWindows:
+        """The planned vehicles' padded samples, deviation bounds and window boxes.
+
+        The planned vehicles do not move between swarm iterations: these are computed once, for
+        a horizon rounded up (the swarm's horizon changes with every batch), and each batch uses
+        their first ``need`` samples. Past its last sample a planned vehicle holds still, so a
+        window's box does not depend on how far the padding goes.
+        """
+        assert self.traffic is not None
+        cached = self._traffic_cache
+        if cached is not None and cached.positions.shape[1] >= need:
+            return cached
+        w = self.settings.window
+        cap = int(np.ceil(n_win / TRAFFIC_BLOCK)) * TRAFFIC_BLOCK * w + 1
+        traffic = self.traffic.padded(cap)  # (G, cap, 2)
+        e = self.traffic.padded_deviation(cap)  # (G, cap)
+        t_dev = self.traffic.a_bound[:, None] * dt * dt / 8.0 + np.maximum(e[:, :-1], e[:, 1:])
+        n_cap = (cap - 1) // w
+        # Windows that start at or after a vehicle's ``until`` have nothing to check.
+        present = (np.arange(n_cap) * w)[None, :] < np.asarray(self.traffic.until)[:, None]
+        # Running maximum of the deviation bound: the largest over any first ``need``.
+        running = np.maximum.accumulate(t_dev, axis=1)
+        cached = _TrafficWindows(traffic, t_dev, running, _window_boxes(traffic, w, n_cap), present)
+        self._traffic_cache = cached
+        return cached
 
 
-def _take(obj: Any, rows: slice) -> Any:
+def _traffic_intervals_compiled(
+    fast: SimpleNamespace,
+    cand: FloatArray,
+    cand_dev: FloatArray,
+    chord: float,
+    windows: _TrafficWindows,
+    until: FloatArray,
+    separation: FloatArray,
+    t_dev_max: FloatArray,
+    opts: SimpleNamespace,
+    out: tuple[FloatArray, FloatArray, FloatArray],
+) -> None:
+    """:func:`traffic_intervals` by the compiled kernel (on the whole padded cache)."""
+    fast.traffic_intervals(
+        np.ascontiguousarray(cand),
+        np.ascontiguousarray(cand_dev),
+        chord,
+        windows.positions,
+        windows.deviation,
+        windows.boxes,
+        windows.present,
+        until,
+        separation,
+        t_dev_max,
+        opts.margin,
+        opts.w,
+        opts.n_win,
+        opts.dt,
+        *out,
+    )
+
+
+@kernels.dispatch(_traffic_intervals_compiled)
+def traffic_intervals(
+    cand: FloatArray,
+    cand_dev: FloatArray,
+    chord: float,
+    windows: _TrafficWindows,
+    until: FloatArray,
+    separation: FloatArray,
+    t_dev_max: FloatArray,
+    opts: SimpleNamespace,
+    out: tuple[FloatArray, FloatArray, FloatArray],
+) -> None:
+    """One free vehicle's particles ``cand`` ``(P, K, 2)`` against the planned ones.
+
+    ``cand_dev`` ``(P, K)`` each sample's distance bound from the curve, ``chord`` the time-chord
+    term a dt^2 / 8; ``separation`` ``(G,)`` and ``t_dev_max`` ``(G,)`` per planned vehicle;
+    ``opts``: ``margin`` (m), window width ``w``, windows checked ``n_win``, ``dt`` (s). Adds to
+    ``out`` = (closest, min_dist, violation), each ``(P,)``, in place.
+    """
+    closest, min_dist, violation = out
+    w, n_win, dt = opts.w, opts.n_win, opts.dt
+    need = n_win * w + 1
+    # The whole-array code below takes the planned vehicles cut to this horizon.
+    traffic, t_dev = windows.positions[:, :need], windows.deviation[:, : need - 1]
+    t_win, present = windows.boxes[:, :n_win], windows.present[:, :n_win]
+    c_dev = chord + np.maximum(cand_dev[:, :-1], cand_dev[:, 1:])  # (P, K-1)
+    pad = need - cand.shape[1]
+    if pad:
+        cand = np.concatenate([cand, np.repeat(cand[:, -1:], pad, axis=1)], axis=1)
+        # Held at the goal (a node of the path): only the time-chord term remains.
+        c_dev = np.concatenate([c_dev, np.full((c_dev.shape[0], pad), chord)], axis=1)
+    # The exact test subtracts both deviation bounds, so the boxes must be compared with them
+    # added, or windows in that band would be skipped.
+    band = opts.margin + c_dev.max(axis=1)[:, None, None] + t_dev_max[None, :, None] + 1e-9
+    reach = separation[None, :, None] + band  # (P, G, 1)
+    c_win = _window_boxes(cand, w, n_win)  # (P, n_win, 4)
+    near = _boxes_near(c_win, t_win, reach) & present[None]  # (P, G, n_win)
+    pi, gi, wi = np.nonzero(near)
+    if not pi.size:
+        return
+    steps = wi[:, None] * w + np.arange(w + 1)[None, :]  # (T, w+1)
+    rel = cand[pi[:, None], steps] - traffic[gi[:, None], steps]  # (T, w+1, 2)
+    ints = steps[:, :-1]
+    dmin = interval_min_distance(rel) - c_dev[pi[:, None], ints] - t_dev[gi[:, None], ints]
+    # A window that straddles ``until``: its later intervals are not checked.
+    dmin[ints >= until[gi][:, None]] = np.inf  # (T, w)
+    gap = dmin - separation[gi][:, None]
+    deficit = np.clip(opts.margin - gap, 0.0, None)
+    np.minimum.at(closest, pi, gap.min(axis=1))
+    np.minimum.at(min_dist, pi, dmin.min(axis=1))
+    violation += np.bincount(pi, deficit.sum(axis=1) * dt, minlength=violation.size)
+    worst = np.zeros(violation.size)
+    np.maximum.at(worst, pi, deficit.max(axis=1))
+    violation += worst
+
+
+def _boxes_near(c_win: FloatArray, t_win: FloatArray, reach: FloatArray) -> BoolArray:
+    """Which (particle, planned vehicle, window) boxes ``(P, n, 4)`` / ``(G, n, 4)`` come
+    closer than ``reach`` ``(P, G, 1)`` along both axes: ``(P, G, n)``."""
+    gap_x = np.maximum(
+        c_win[:, None, :, 0] - t_win[None, :, :, 2],
+        t_win[None, :, :, 0] - c_win[:, None, :, 2],
+    )
+    gap_y = np.maximum(
+        c_win[:, None, :, 1] - t_win[None, :, :, 3],
+        t_win[None, :, :, 1] - c_win[:, None, :, 3],
+    )
+    return (gap_x < reach) & (gap_y < reach)
+
+
+def _take(obj: _Batch, rows: slice) -> _Batch:
     """The same frozen array container restricted to batch ``rows`` (first axis)."""
     fields = {}
     for name, value in vars(obj).items():

@@ -91,16 +91,7 @@ def minimise(
             stopped = True
             k -= 1
             break
-        frac = (k - 1) / max(settings.iterations - 1, 1)
-        vmax = settings.velocity_clamp * (1.0 - 0.9 * frac) * span
-        r1 = rng.random((n, dim))
-        r2 = rng.random((n, dim))
-        dx = settings.c0 * dx + settings.c1 * r1 * (pbest - x) + settings.c2 * r2 * (gbest - x)
-        dx = np.clip(dx, -vmax, vmax)
-        x = x + dx
-        out = (x < lower) | (x > upper)
-        x = np.clip(x, lower, upper)
-        dx[out] = 0.0
+        x, dx = _step(x, dx, pbest, gbest, (lower, upper), settings, k, rng)
         cost = np.asarray(objective(x), dtype=float)
         evaluations += n
         better = cost < pbest_cost
@@ -112,13 +103,46 @@ def minimise(
         history.append(gbest_cost)
         if on_iteration is not None:
             on_iteration(k, gbest_cost)
-        p = settings.patience
-        settled = (
-            p is not None
-            and k > p
-            and gbest_cost < settings.settled_below
-            and history[-1 - p] - gbest_cost <= 1e-4 * abs(history[-1 - p])
-        )
-        if settled:
+        if _settled(history, settings, k):
             break
     return SwarmResult(gbest, gbest_cost, np.asarray(history), evaluations, k, stopped)
+
+
+def _step(
+    x: FloatArray,
+    dx: FloatArray,
+    pbest: FloatArray,
+    gbest: FloatArray,
+    box: tuple[FloatArray, FloatArray],
+    settings: SwarmSettings,
+    k: int,
+    rng: np.random.Generator,
+) -> tuple[FloatArray, FloatArray]:
+    """Iteration ``k`` (from 1) of eqs. (25-26) on positions ``x`` and velocities ``dx``
+    ``(n, dim)``: the new pair, clamped and kept in ``box`` = (lower, upper)."""
+    lower, upper = box
+    span = upper - lower
+    frac = (k - 1) / max(settings.iterations - 1, 1)
+    vmax = settings.velocity_clamp * (1.0 - 0.9 * frac) * span
+    r1 = rng.random(x.shape)
+    r2 = rng.random(x.shape)
+    dx = settings.c0 * dx + settings.c1 * r1 * (pbest - x) + settings.c2 * r2 * (gbest - x)
+    dx = np.clip(dx, -vmax, vmax)
+    x = x + dx
+    out = (x < lower) | (x > upper)
+    x = np.clip(x, lower, upper)
+    dx[out] = 0.0
+    return x, dx
+
+
+def _settled(history: list[float], settings: SwarmSettings, k: int) -> bool:
+    """Whether the best cost (``history[-1]``) is feasible and has not improved by more than
+    1e-4 (relative) in the last ``settings.patience`` iterations."""
+    p = settings.patience
+    best = history[-1]
+    return (
+        p is not None
+        and k > p
+        and best < settings.settled_below
+        and history[-1 - p] - best <= 1e-4 * abs(history[-1 - p])
+    )

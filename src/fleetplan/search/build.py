@@ -1,0 +1,292 @@
+"""The final trajectory of a candidate plan: fine profiles, one common time grid, the check.
+
+The best candidate is re-profiled on a fine arc-length grid, sampled exactly on one uniform time
+grid shared by all vehicles, and checked again from those samples (separation in continuous
+time, clearance, curvature); any violation is reported with the vehicles, time and place.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fleetplan.geometry.bezier import BezierPath, PathGrid, discretise
+from fleetplan.geometry.encoding import VehicleEncoding
+from fleetplan.model.limits import Limits
+from fleetplan.model.result import Plan, Samples, VehicleTrajectory, Violation
+from fleetplan.motion.profile import (
+    VelocityProfile,
+    fine_nodes_per_piece,
+    profile_on_grid,
+    time_optimal_profile,
+)
+from fleetplan.search.candidate import Candidate
+from fleetplan.search.context import SearchContext
+from fleetplan.search.cost import interval_min_distance, search_nodes
+
+FloatArray = NDArray[np.float64]
+TIMINGS = ("fine", "search")
+
+
+@dataclass(frozen=True)
+class VehiclePlan:
+    """One vehicle's final path, its velocity profile, departure delay (s) and speed scale."""
+
+    path: BezierPath
+    profile: VelocityProfile
+    delay: float
+    scale: float
+
+    @property
+    def finish(self) -> float:
+        return self.delay + self.profile.duration / self.scale
+
+
+@dataclass(frozen=True)
+class BuiltPlan:
+    """The final plan and the timing it drives: ``"fine"`` or ``"search"`` (see build_plan)."""
+
+    plan: Plan
+    timing: str
+
+
+def vehicle_plan(
+    encoding: VehicleEncoding,
+    x: FloatArray,
+    limits: Limits,
+    nodes_per_piece: int,
+    timing: str = "fine",
+) -> VehiclePlan:
+    """The path and profile of decision vector ``x`` ``(dim,)`` on route shape ``encoding``.
+
+    ``timing="fine"``: the minimum-time profile on the fine final grid (about 2 mm). ``"search"``:
+    the search grid's profile (:func:`search_grid_profile`: the same timing the search checked for
+    separation, except where a curvature peak fell between its samples), mapped onto the curve
+    through a fine grid; ``nodes_per_piece`` is the search's (see search.cost.search_nodes).
+    """
+    if timing not in TIMINGS:
+        raise ValueError(f"timing: must be one of {', '.join(TIMINGS)}, got {timing!r}")
+    cp, delay, scale = encoding.decode(np.asarray(x)[None])
+    path = BezierPath(cp[0], encoding.directions)
+    if timing == "search":
+        prof = search_grid_profile(path, limits, search_nodes(nodes_per_piece, path.pieces))
+    else:
+        prof = time_optimal_profile(path, limits)
+    return VehiclePlan(path, prof, float(delay[0]), float(scale[0]))
+
+
+def vehicle_plans(ctx: SearchContext, cand: Candidate, timing: str = "fine") -> list[VehiclePlan]:
+    """:func:`vehicle_plan` of every vehicle of ``cand``."""
+    nodes = ctx.cost.nodes_per_piece
+    return [
+        vehicle_plan(enc, x, lim, nodes, timing)
+        for enc, x, lim in zip(cand.encodings, cand.xs, ctx.problem.limits)
+    ]
+
+
+def search_grid_profile(path: BezierPath, limits: Limits, nodes_per_piece: int) -> VelocityProfile:
+    """The search grid's profile of ``path``, made safe between its samples, on the curve.
+
+    The grid is the search's (``nodes_per_piece`` nodes per piece, the same arc lengths), with
+    32 curvature samples per interval instead of 3 for the rule of
+    :func:`fleetplan.geometry.bezier.discretise`: where a curvature peak fell between the search's
+    samples, the profile is slower there than the search's, elsewhere it is identical. Arc length
+    is mapped onto the curve through the fine grid (:func:`_matched_geometry`).
+    """
+    yaw = limits.yaw_rate_max is not None
+    coarse = discretise(path.segments, nodes_per_piece, path.directions, yaw=yaw, extra_samples=29)
+    fine = _matched_geometry(path.grid(fine_nodes_per_piece(path, limits), yaw=yaw), coarse)
+    return profile_on_grid(path, coarse, limits, geometry=fine)
+
+
+def _matched_geometry(fine: PathGrid, coarse: PathGrid) -> PathGrid:
+    """``fine`` with its arc lengths stretched piece by piece to the ``coarse`` grid's.
+
+    Both grids integrate |B'(u)| by quadrature and differ in the last digits; the timing is the
+    coarse grid's, so each piece's fine arc lengths are mapped linearly onto the coarse ones, and
+    a vehicle at rest at a coarse join or end is exactly at that join or end on the curve.
+    """
+    pieces = int(fine.piece[-1]) + 1
+    nf = (fine.s.size - 1) // pieces
+    nc = (coarse.s.size - 1) // pieces
+    s = fine.s.copy()
+    for k in range(pieces):
+        a, b = k * nf, (k + 1) * nf
+        f0, f1 = fine.s[a], fine.s[b]
+        c0, c1 = coarse.s[k * nc], coarse.s[(k + 1) * nc]
+        frac = (fine.s[a : b + 1] - f0) / (f1 - f0) if f1 > f0 else np.linspace(0.0, 1.0, nf + 1)
+        s[a : b + 1] = c0 + frac * (c1 - c0)
+    return replace(fine, s=s)
+
+
+def build_plan(ctx: SearchContext, cand: Candidate, dt: float, failures: int = 0) -> BuiltPlan:
+    """The final plan of ``cand``: profiles, one common time grid, the final check.
+
+    The fine profiles are a little faster than the search grid's, and so run a little off the
+    timing the search checked: after 30 s of driving that can be decimetres. When that breaks
+    the plan, the search-grid profiles (see :func:`vehicle_plan`) are used instead, whose timing
+    is the checked one. ``failures``: vehicles the search found no feasible plan for.
+    """
+    result = assemble_plan(ctx, vehicle_plans(ctx, cand), dt)
+    if result.feasible:
+        return BuiltPlan(result, "fine")
+    # Out of time with vehicles the search found no feasible plan for: the search's timing
+    # cannot make the plan feasible either, and building it would overrun the time limit.
+    if ctx.should_stop() and failures > 0:
+        return BuiltPlan(result, "fine")
+    alt = assemble_plan(ctx, vehicle_plans(ctx, cand, timing="search"), dt)
+    if alt.feasible or _total_violation(alt) < _total_violation(result):
+        return BuiltPlan(alt, "search")
+    return BuiltPlan(result, "fine")
+
+
+def _total_violation(plan: Plan) -> float:
+    return float(sum(v.amount if np.isfinite(v.amount) else 1e9 for v in plan.violations))
+
+
+def assemble_plan(ctx: SearchContext, plans: list[VehiclePlan], dt: float) -> Plan:
+    """Sample ``plans`` on one common time grid and run the planner's own final check."""
+    finish = np.array([vp.finish for vp in plans])
+    makespan = float(finish.max()) if np.all(np.isfinite(finish)) else float("inf")
+    horizon = makespan if np.isfinite(makespan) else 0.0
+    steps = max(1, int(np.ceil(horizon / dt - 1e-9)))
+    t = np.linspace(0.0, horizon, steps + 1)
+    trajectories = [_trajectory(spec_id, vp, t) for spec_id, vp in zip(ctx.problem.ids, plans)]
+    violations, closest = final_check(ctx, trajectories, plans, t)
+    return Plan(
+        scenario=ctx.problem.name,
+        feasible=not violations and np.isfinite(makespan),
+        makespan=makespan,
+        min_separation=closest,
+        dt=float(t[1] - t[0]) if t.size > 1 else float(dt),
+        vehicles=tuple(trajectories),
+        violations=tuple(violations),
+    )
+
+
+def _trajectory(vehicle_id: str, vp: VehiclePlan, t: FloatArray) -> VehicleTrajectory:
+    """Vehicle ``vehicle_id``'s plan sampled at the common times ``t`` ``(K,)``."""
+    smp = vp.profile.sample(t, delay=vp.delay, scale=vp.scale)
+    samples = Samples(
+        t=t,
+        x=smp.points[:, 0],
+        y=smp.points[:, 1],
+        heading=smp.heading,
+        v=smp.v,
+        a_t=smp.a_t,
+        a_r=smp.a_r,
+    )
+    return VehicleTrajectory(
+        id=vehicle_id,
+        finish_time=vp.finish,
+        segments=vp.path.segments,
+        samples=samples,
+        directions=vp.path.directions,
+        departure=vp.delay,
+        speed_scale=vp.scale,
+        path_length=vp.profile.length,
+    )
+
+
+def final_check(
+    ctx: SearchContext, trajs: list[VehicleTrajectory], plans: list[VehiclePlan], t: FloatArray
+) -> tuple[list[Violation], float]:
+    """The planner's own check of the sampled plan; returns violations and the closest approach
+    (m; inf for a single vehicle)."""
+    pos = np.stack([tr.samples.positions for tr in trajs])  # (V, K, 2)
+    violations, closest = separation_violations(ctx, trajs, pos, t)
+    for i, (tr, vp) in enumerate(zip(trajs, plans)):
+        violations += vehicle_violations(ctx, i, tr, vp, pos[i], t)
+    if len(trajs) < 2:
+        closest = float("inf")
+    return violations, closest
+
+
+def separation_violations(
+    ctx: SearchContext, trajs: list[VehicleTrajectory], pos: FloatArray, t: FloatArray
+) -> tuple[list[Violation], float]:
+    """Pairs closer than their separation between samples ``pos`` ``(V, K, 2)`` (each vehicle
+    along its chord, minus the bound a dt^2 / 8 on its distance from it), and the closest
+    sampled approach (m)."""
+    violations: list[Violation] = []
+    dt = float(t[1] - t[0]) if t.size > 1 else 0.0
+    dev = np.array([s.a_bound for s in ctx.problem.specs]) * dt * dt / 8.0
+    sep = ctx.problem.separation
+    closest = float("inf")
+    n = len(trajs)
+    for i in range(n):
+        for j in range(i + 1, n):
+            rel = pos[i] - pos[j]
+            closest = min(closest, float(np.linalg.norm(rel, axis=-1).min()))
+            if rel.shape[0] < 2:
+                continue
+            dmin = interval_min_distance(rel) - dev[i] - dev[j]
+            gap = dmin - sep[i, j]
+            k = int(np.argmin(gap))
+            if gap[k] < -1e-9:
+                a, b = trajs[i].id, trajs[j].id
+                mid = 0.5 * (pos[i, k] + pos[j, k])
+                violations.append(
+                    Violation(
+                        "separation",
+                        (a, b),
+                        float(t[k]),
+                        (float(mid[0]), float(mid[1])),
+                        float(-gap[k]),
+                        f"{a} and {b} come {dmin[k]:.3f} m apart at "
+                        f"t = {t[k]:.2f} s (need {sep[i, j]:.3f} m)",
+                    )
+                )
+    return violations, closest
+
+
+def vehicle_violations(
+    ctx: SearchContext,
+    i: int,
+    tr: VehicleTrajectory,
+    vp: VehiclePlan,
+    pos: FloatArray,
+    t: FloatArray,
+) -> list[Violation]:
+    """Vehicle i's own violations: its path's curvature, and clearance of its samples ``pos``
+    ``(K, 2)`` from the obstacles and the workspace's walls."""
+    spec = ctx.problem.specs[i]
+    out: list[Violation] = []
+    if not vp.profile.curvature_ok:
+        geo = vp.profile.grid if vp.profile.geometry is None else vp.profile.geometry
+        kmax = float(geo.kappa_max)
+        out.append(
+            Violation(
+                "curvature",
+                (tr.id,),
+                float("nan"),
+                (float("nan"), float("nan")),
+                kmax - spec.curvature_max,
+                f"{tr.id}: path curvature {kmax:.3f} 1/m exceeds curvature_max "
+                f"{spec.curvature_max:.3f} 1/m",
+            )
+        )
+    field = ctx.problem.obstacles
+    if field.empty:
+        return out
+    clr = field.clearance(pos[None], spec.radius)
+    hit_poly = bool(field.polygon_hits(pos[None], spec.radius)[0])
+    if clr.worst[0] < -1e-9 or hit_poly:
+        k = int(clr.worst_node[0])
+        code = int(clr.worst_obstacle[0])
+        where = "the workspace" if code == -1 else f"obstacles[{field.scenario_index(code)}]"
+        depth = float(max(-clr.worst[0], 0.0))
+        out.append(
+            Violation(
+                "workspace" if code == -1 else "obstacle",
+                (tr.id,),
+                float(t[k]),
+                (float(pos[k, 0]), float(pos[k, 1])),
+                depth,
+                f"{tr.id} hits {where} at ({pos[k, 0]:.2f}, {pos[k, 1]:.2f}) m, "
+                f"t = {t[k]:.2f} s, by {max(-clr.worst[0], 0.0):.3f} m",
+            )
+        )
+    return out
