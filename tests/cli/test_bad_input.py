@@ -168,27 +168,90 @@ def not_a_number(nullable: bool) -> st.SearchStrategy[Any]:
     return st.one_of(options)
 
 
+FINITE = {"allow_nan": False, "allow_infinity": False}
+
+
+def _not_positive(nullable: bool) -> st.SearchStrategy[Any]:
+    return st.one_of(
+        not_a_number(nullable), st.floats(max_value=0.0, **FINITE), st.integers(max_value=0)
+    )
+
+
+def _negative(nullable: bool) -> st.SearchStrategy[Any]:
+    return st.one_of(
+        not_a_number(nullable),
+        st.floats(max_value=-1e-300, **FINITE),
+        st.integers(max_value=-1),
+    )
+
+
+def _outside_unit(nullable: bool) -> st.SearchStrategy[Any]:
+    """Not in (0, 1]."""
+    return st.one_of(
+        not_a_number(nullable),
+        st.floats(max_value=0.0, **FINITE),
+        st.floats(min_value=1.0, exclude_min=True, **FINITE),
+    )
+
+
+def _not_a_bool(nullable: bool) -> st.SearchStrategy[Any]:
+    values = [TEXT, st.integers(), st.floats(), JUNK_CONTAINERS]
+    if not nullable:
+        values.append(st.none())
+    return st.one_of(values)
+
+
+def _not_a_name(nullable: bool) -> st.SearchStrategy[Any]:
+    return st.one_of(
+        st.integers(),
+        st.floats(),
+        st.booleans(),
+        st.none(),
+        JUNK_CONTAINERS,
+        st.sampled_from(["", " ", "\t", "   "]),
+    )
+
+
+def _not_a_pose(nullable: bool) -> st.SearchStrategy[Any]:
+    return st.one_of(
+        TEXT,
+        st.floats(),
+        st.dictionaries(TEXT, st.integers(), max_size=2),
+        st.lists(st.floats(-10, 10), max_size=2),
+        st.lists(st.floats(-10, 10), min_size=4, max_size=6),
+    )
+
+
+def _not_bounds(nullable: bool) -> st.SearchStrategy[Any]:
+    return st.one_of(
+        TEXT,
+        st.floats(),
+        st.lists(st.floats(-10, 10), max_size=3),
+        st.lists(st.floats(-10, 10), min_size=5, max_size=6),
+        st.just([5.0, 0.0, 1.0, 10.0]),  # xmin > xmax
+    )
+
+
+#: kind -> values certainly invalid for it, given whether null is allowed.
+BAD_VALUES: dict[str, Callable[[bool], st.SearchStrategy[Any]]] = {
+    "positive": _not_positive,
+    "nonneg": _negative,
+    "unit": _outside_unit,
+    "number": not_a_number,
+    "bool": _not_a_bool,
+    "name": _not_a_name,
+    "text": lambda _: st.one_of(st.integers(), st.floats(), st.booleans(), JUNK_CONTAINERS),
+    "pose": _not_a_pose,
+    "bounds": _not_bounds,
+    "mapping": lambda _: st.one_of(
+        TEXT, st.integers(), st.floats(), st.lists(st.integers(), max_size=3)
+    ),
+    "vehicles": lambda _: st.one_of(TEXT, st.integers(), st.just([]), st.just({})),
+}
+
+
 def bad_values(kind: str, nullable: bool) -> st.SearchStrategy[Any]:
     """Values that are certainly invalid for a slot of this kind."""
-    finite = {"allow_nan": False, "allow_infinity": False}
-    if kind == "positive":
-        return st.one_of(
-            not_a_number(nullable), st.floats(max_value=0.0, **finite), st.integers(max_value=0)
-        )
-    if kind == "nonneg":
-        return st.one_of(
-            not_a_number(nullable),
-            st.floats(max_value=-1e-300, **finite),
-            st.integers(max_value=-1),
-        )
-    if kind == "unit":  # (0, 1]
-        return st.one_of(
-            not_a_number(nullable),
-            st.floats(max_value=0.0, **finite),
-            st.floats(min_value=1.0, exclude_min=True, **finite),
-        )
-    if kind == "number":
-        return not_a_number(nullable)
     if kind.startswith("int>="):
         low = int(kind[5:])
         return st.one_of(
@@ -201,43 +264,9 @@ def bad_values(kind: str, nullable: bool) -> st.SearchStrategy[Any]:
     if kind.startswith("choice:"):
         choices = set(kind[7:].split(","))
         return st.one_of(TEXT.filter(lambda s: s not in choices), st.integers(), st.booleans())
-    if kind == "bool":
-        values = [TEXT, st.integers(), st.floats(), JUNK_CONTAINERS]
-        if not nullable:
-            values.append(st.none())
-        return st.one_of(values)
-    if kind == "name":
-        return st.one_of(
-            st.integers(),
-            st.floats(),
-            st.booleans(),
-            st.none(),
-            JUNK_CONTAINERS,
-            st.sampled_from(["", " ", "\t", "   "]),
-        )
-    if kind == "text":
-        return st.one_of(st.integers(), st.floats(), st.booleans(), JUNK_CONTAINERS)
-    if kind == "pose":
-        return st.one_of(
-            TEXT,
-            st.floats(),
-            st.dictionaries(TEXT, st.integers(), max_size=2),
-            st.lists(st.floats(-10, 10), max_size=2),
-            st.lists(st.floats(-10, 10), min_size=4, max_size=6),
-        )
-    if kind == "bounds":
-        return st.one_of(
-            TEXT,
-            st.floats(),
-            st.lists(st.floats(-10, 10), max_size=3),
-            st.lists(st.floats(-10, 10), min_size=5, max_size=6),
-            st.just([5.0, 0.0, 1.0, 10.0]),  # xmin > xmax
-        )
-    if kind == "mapping":
-        return st.one_of(TEXT, st.integers(), st.floats(), st.lists(st.integers(), max_size=3))
-    if kind == "vehicles":
-        return st.one_of(TEXT, st.integers(), st.just([]), st.just({}))
-    raise AssertionError(kind)
+    if kind not in BAD_VALUES:
+        raise AssertionError(kind)
+    return BAD_VALUES[kind](nullable)
 
 
 LIMIT_KINDS = {"v_max": "positive", "a_t_max": "positive", "a_r_max": "positive"}
@@ -262,8 +291,23 @@ PLANNER_KINDS = {
 NULLABLE = {"time_limit", "yaw_rate_max", "curvature_max", "min_separation"}
 
 
-def slots(doc: dict[str, Any]) -> Iterator[tuple[tuple[str | int, ...], str, bool]]:
+Slot = tuple[tuple[str | int, ...], str, bool]
+
+
+def slots(doc: dict[str, Any]) -> Iterator[Slot]:
     """(path, kind, nullable) of every value that can be made invalid; absent planner keys too."""
+    yield from _top_slots(doc)
+    for i in range(len(doc["vehicles"])):
+        yield from _vehicle_slots(i)
+    for k, obstacle in enumerate(doc.get("obstacles") or []):
+        yield from _obstacle_slots(k, obstacle)
+    yield ("planner",), "mapping", True
+    for key, kind in PLANNER_KINDS.items():
+        yield ("planner", key), kind, key in NULLABLE
+
+
+def _top_slots(doc: dict[str, Any]) -> Iterator[Slot]:
+    """Name, description, workspace, limits, min_separation and the vehicle list itself."""
     yield ("name",), "name", False
     yield ("description",), "text", True
     yield ("workspace",), "bounds", True
@@ -279,29 +323,30 @@ def slots(doc: dict[str, Any]) -> Iterator[tuple[tuple[str | int, ...], str, boo
         yield ("limits", key), "bool", False
     yield ("min_separation",), "nonneg", True
     yield ("vehicles",), "vehicles", False
-    for i, vehicle in enumerate(doc["vehicles"]):
-        yield ("vehicles", i), "mapping", False
-        yield ("vehicles", i, "id"), "name", False
-        for pose in ("start", "goal"):
-            yield ("vehicles", i, pose), "pose", False
-            for j in range(3):
-                yield ("vehicles", i, pose, j), "number", False
-        yield ("vehicles", i, "radius"), "nonneg", False
-        for key, kind in LIMIT_KINDS.items():
-            yield ("vehicles", i, "limits", key), kind, False  # an override: null is refused
-        yield ("vehicles", i, "limits", "allow_reverse"), "bool", False
-    for k, obstacle in enumerate(doc.get("obstacles") or []):
-        if "circle" in obstacle:
-            yield ("obstacles", k, "circle", "radius"), "positive", False
-            for j in range(2):
-                yield ("obstacles", k, "circle", "center", j), "number", False
-        else:
-            for i in range(len(obstacle["polygon"])):
-                for j in range(2):
-                    yield ("obstacles", k, "polygon", i, j), "number", False
-    yield ("planner",), "mapping", True
-    for key, kind in PLANNER_KINDS.items():
-        yield ("planner", key), kind, key in NULLABLE
+
+
+def _vehicle_slots(i: int) -> Iterator[Slot]:
+    yield ("vehicles", i), "mapping", False
+    yield ("vehicles", i, "id"), "name", False
+    for pose in ("start", "goal"):
+        yield ("vehicles", i, pose), "pose", False
+        for j in range(3):
+            yield ("vehicles", i, pose, j), "number", False
+    yield ("vehicles", i, "radius"), "nonneg", False
+    for key, kind in LIMIT_KINDS.items():
+        yield ("vehicles", i, "limits", key), kind, False  # an override: null is refused
+    yield ("vehicles", i, "limits", "allow_reverse"), "bool", False
+
+
+def _obstacle_slots(k: int, obstacle: dict[str, Any]) -> Iterator[Slot]:
+    if "circle" in obstacle:
+        yield ("obstacles", k, "circle", "radius"), "positive", False
+        for j in range(2):
+            yield ("obstacles", k, "circle", "center", j), "number", False
+        return
+    for i in range(len(obstacle["polygon"])):
+        for j in range(2):
+            yield ("obstacles", k, "polygon", i, j), "number", False
 
 
 def set_at(doc: dict[str, Any], path: tuple[str | int, ...], value: Any) -> None:

@@ -6,12 +6,17 @@
 * ``random``: random starts and goals in a rectangle sized for a given density (vehicles per
   square metre of free area), optionally with random circular obstacles, rejection-sampled so
   that the scenario is valid (separation at starts and goals, clear of obstacles and walls).
+
+Each returns a scenario document (a dict for ``Scenario.from_dict``); ``fleetplan generate``
+(:mod:`fleetplan.cli.generate`) writes it.
 """
 
 from __future__ import annotations
 
-import argparse
+from dataclasses import dataclass
 from typing import Any
+
+import numpy as np
 
 KINDS = ("swap", "crossing", "random")
 
@@ -22,8 +27,6 @@ def _limits(v_max: float, a_max: float) -> dict[str, float]:
 
 def swap(n: int, *, radius_m: float | None = None, vehicle_radius: float = 0.25) -> dict[str, Any]:
     """N vehicles on a circle, each to the antipodal point, facing its direction of travel."""
-    import numpy as np  # here, not at import: `fleetplan --help` stays numpy-free
-
     spacing = 4.0 * vehicle_radius + 0.3
     ring = radius_m if radius_m is not None else max(2.0, n * spacing / (2 * np.pi))
     vehicles = []
@@ -48,8 +51,6 @@ def swap(n: int, *, radius_m: float | None = None, vehicle_radius: float = 0.25)
 
 def crossing(n: int, *, gap: float = 1.2, vehicle_radius: float = 0.25) -> dict[str, Any]:
     """Two groups: n//2 drive east along horizontal lanes, the rest north along vertical ones."""
-    import numpy as np  # here, not at import: `fleetplan --help` stays numpy-free
-
     east = n // 2 + n % 2
     north = n - east
     length = max(east, north) * gap + 4.0
@@ -98,52 +99,23 @@ def random_scene(
     Start-goal pairs are at least ``min_distance`` apart; all draws come from one seeded
     generator, so the same arguments give the same scenario.
     """
-    import numpy as np  # here, not at import: `fleetplan --help` stays numpy-free
-
     rng = np.random.default_rng(seed)
     side = float(np.sqrt(n / density))
-    sep = 2 * vehicle_radius + 0.1
-    obs = []
-    for _ in range(obstacles):
-        obs.append(
-            {
-                "circle": {
-                    "center": rng.uniform(0.15 * side, 0.85 * side, 2).tolist(),
-                    "radius": float(rng.uniform(0.3, 0.8)),
-                }
-            }
-        )
-
-    def free(p: np.ndarray, taken: list[np.ndarray]) -> bool:
-        margin = vehicle_radius + 0.2
-        if not (margin <= p[0] <= side - margin and margin <= p[1] <= side - margin):
-            return False
-        for o in obs:
-            c = np.asarray(o["circle"]["center"])
-            if np.hypot(*(p - c)) < o["circle"]["radius"] + vehicle_radius + 0.5:
-                return False
-        return all(np.hypot(*(p - q)) >= 2 * sep for q in taken)
-
+    room = _Room(side, _random_obstacles(rng, obstacles, side), vehicle_radius)
     starts: list[np.ndarray] = []
     goals: list[np.ndarray] = []
     vehicles = []
     for k in range(n):
-        for _ in range(10000):
-            s = rng.uniform(0, side, 2)
-            g = rng.uniform(0, side, 2)
-            if (
-                np.hypot(*(g - s)) >= min(min_distance, 0.5 * side)
-                and free(s, starts)
-                and free(g, goals)
-            ):
-                break
-        else:
+        pair = _draw_start_goal(rng, room, starts, goals, min(min_distance, 0.5 * side))
+        if pair is None:
             raise ValueError(f"density: could not place {n} vehicles at density {density}")
+        s, g = pair
         starts.append(s)
         goals.append(g)
+        # Face roughly along the straight line from start to goal.
         heading = float(np.arctan2(*(g - s)[::-1]))
-        h0 = float(np.mod(heading + rng.normal(0, 0.6) + np.pi, 2 * np.pi) - np.pi)
-        h1 = float(np.mod(heading + rng.normal(0, 0.6) + np.pi, 2 * np.pi) - np.pi)
+        h0 = _wrap_angle(heading + rng.normal(0, 0.6))
+        h1 = _wrap_angle(heading + rng.normal(0, 0.6))
         vehicles.append(
             {
                 "id": f"r{k}",
@@ -158,9 +130,68 @@ def random_scene(
         "workspace": [0.0, 0.0, side, side],
         "limits": _limits(2.0, 2.0),
         "vehicles": vehicles,
-        "obstacles": obs,
+        "obstacles": room.obstacles,
         "planner": {"seed": seed},
     }
+
+
+@dataclass(frozen=True)
+class _Room:
+    """The square ``[0, side]^2`` (m) with circular obstacles (scenario documents), for vehicles
+    of radius ``vehicle_radius`` (m)."""
+
+    side: float
+    obstacles: list[dict[str, Any]]
+    vehicle_radius: float
+
+    def free(self, p: np.ndarray, taken: list[np.ndarray]) -> bool:
+        """Whether a vehicle at ``p`` (2,) keeps off the walls, the obstacles and the points
+        already ``taken`` (each (2,)), with margins."""
+        r = self.vehicle_radius
+        margin = r + 0.2
+        if not (margin <= p[0] <= self.side - margin and margin <= p[1] <= self.side - margin):
+            return False
+        for o in self.obstacles:
+            c = np.asarray(o["circle"]["center"])
+            if np.hypot(*(p - c)) < o["circle"]["radius"] + r + 0.5:
+                return False
+        sep = 2 * r + 0.1
+        return all(np.hypot(*(p - q)) >= 2 * sep for q in taken)
+
+
+def _random_obstacles(rng: np.random.Generator, count: int, side: float) -> list[dict[str, Any]]:
+    """``count`` circles of radius 0.3 to 0.8 m centred in the middle 70 % of the square."""
+    return [
+        {
+            "circle": {
+                "center": rng.uniform(0.15 * side, 0.85 * side, 2).tolist(),
+                "radius": float(rng.uniform(0.3, 0.8)),
+            }
+        }
+        for _ in range(count)
+    ]
+
+
+def _draw_start_goal(
+    rng: np.random.Generator,
+    room: _Room,
+    starts: list[np.ndarray],
+    goals: list[np.ndarray],
+    min_distance: float,
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """A start and a goal, each (2,), at least ``min_distance`` (m) apart and free of the room
+    and of the starts / goals already placed, by rejection sampling; None after 10000 tries."""
+    for _ in range(10000):
+        s = rng.uniform(0, room.side, 2)
+        g = rng.uniform(0, room.side, 2)
+        if np.hypot(*(g - s)) >= min_distance and room.free(s, starts) and room.free(g, goals):
+            return s, g
+    return None
+
+
+def _wrap_angle(angle: float) -> float:
+    """``angle`` (rad) wrapped into ``[-pi, pi)``."""
+    return float(np.mod(angle + np.pi, 2 * np.pi) - np.pi)
 
 
 def generate(kind: str, n: int, **options: Any) -> dict[str, Any]:
@@ -172,42 +203,3 @@ def generate(kind: str, n: int, **options: Any) -> dict[str, Any]:
     if kind == "random":
         return random_scene(n, **options)
     raise ValueError(f"kind: must be one of {', '.join(KINDS)}, got {kind!r}")
-
-
-def _cmd_generate(args: argparse.Namespace) -> int:
-    import yaml
-
-    from fleetplan.cli.app import InputError
-    from fleetplan.model.result import atomic_write_text
-    from fleetplan.model.scenario import Scenario
-
-    opts: dict[str, Any] = {"vehicle_radius": args.radius}
-    if args.kind == "random":
-        opts.update(seed=args.seed, density=args.density, obstacles=args.obstacles)
-    try:
-        doc = generate(args.kind, args.vehicles, **opts)
-    except ValueError as exc:
-        raise InputError(str(exc)) from None
-    Scenario.from_dict(doc)  # what we write must load
-    text = yaml.safe_dump(doc, sort_keys=False, default_flow_style=None)
-    if args.out:
-        atomic_write_text(args.out, text)
-        if not args.quiet:
-            print(f"wrote {args.out}")
-    else:
-        print(text, end="")
-    return 0
-
-
-def _register(add: Any) -> None:
-    p = add("generate", _cmd_generate, "write a generated scenario (swap, crossing, random)")
-    p.add_argument("kind", choices=KINDS)
-    p.add_argument("-n", "--vehicles", type=int, required=True)
-    p.add_argument("-o", "--out", help="scenario file to write (default: print it)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--density", type=float, default=0.02, help="vehicles per m^2 (random)")
-    p.add_argument("--obstacles", type=int, default=0, help="random circular obstacles (random)")
-    p.add_argument("--radius", type=float, default=0.25, help="vehicle radius in m")
-
-
-COMMANDS = [_register]

@@ -23,27 +23,30 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib import animation as mpl_animation
-from matplotlib import patches as mpatches
-from matplotlib.artist import Artist
-from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.collections import LineCollection
-from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
 
-from fleetplan.model.result import Plan, atomic_path
-from fleetplan.viz.plot import (
-    _arrow_length,
-    _draw_environment,
-    _fleet,
-    _pose_arrow,
-    _scene_extent,
-    _separation_matrix,
+from fleetplan.io.atomic import atomic_path
+from fleetplan.model.result import Plan
+from fleetplan.viz.draw import (
+    Fleet,
+    arrow_length,
+    draw_environment,
+    match_fleet,
     plan_title,
+    pose_arrow,
+    scene_extent,
+    separation_matrix,
 )
 
 if TYPE_CHECKING:
+    from matplotlib.animation import AbstractMovieWriter
+    from matplotlib.artist import Artist
+    from matplotlib.axes import Axes
+    from matplotlib.collections import LineCollection
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle, FancyArrow
+    from matplotlib.text import Text
+
     from fleetplan.model.scenario import Scenario
 
 __all__ = ["FORMATS", "MAX_FRAMES", "AnimationError", "FrameState", "animate", "frame_count"]
@@ -138,7 +141,7 @@ def _fleet_states(
         positions[:, k, 1] = np.interp(times, s.t, s.y)
         # Unwrap first so that interpolating across +-pi does not spin the vehicle round.
         headings[:, k] = np.interp(times, s.t, np.unwrap(np.asarray(s.heading, dtype=float)))
-    required = _separation_matrix(scenario, _fleet(scenario, plan))
+    required = separation_matrix(scenario, match_fleet(scenario, plan))
     return positions, headings, _too_close_pairs(positions, required)
 
 
@@ -175,98 +178,38 @@ def _frame_state(scenario: Scenario, plan: Plan, t: float) -> FrameState:
 
 
 class _FleetArtists:
-    """Everything that moves, created once on ``ax`` and updated in place by :meth:`update`."""
+    """Everything that moves, created once on ``ax`` and updated in place by :meth:`update`.
+
+    ``discs``, ``headings`` and ``trails`` follow ``plan.vehicles``; a vehicle of radius 0 is a
+    marker (:class:`~matplotlib.lines.Line2D`) instead of a disc.
+    """
 
     def __init__(self, ax: Axes, scenario: Scenario, plan: Plan, trail_s: float) -> None:
-        fleet = _fleet(scenario, plan)
+        from matplotlib.collections import LineCollection
+
+        fleet = match_fleet(scenario, plan)
         self.plan = plan
         self.colors = fleet.colors
         self.radii = fleet.radii
         self.trail_s = float(trail_s)
-        scene_arrow = _arrow_length(scenario, plan)
+        scene_arrow = arrow_length(scenario, plan)
         self.arrow_lengths = tuple(max(1.6 * r, 0.6 * scene_arrow) for r in fleet.radii)
-
-        for idx, color, radius in zip(fleet.index, fleet.colors, fleet.radii, strict=True):
-            goal = scenario.vehicles[idx].goal
-            _pose_arrow(ax, goal, 0.6 * scene_arrow, color, hollow=True)
-            if radius > 0.0:
-                ax.add_patch(
-                    mpatches.Circle(
-                        (float(goal[0]), float(goal[1])),
-                        radius,
-                        fill=False,
-                        edgecolor=color,
-                        linestyle=":",
-                        linewidth=1.0,
-                        zorder=3,
-                    )
-                )
-            else:
-                ax.plot(
-                    [float(goal[0])],
-                    [float(goal[1])],
-                    marker="o",
-                    markersize=POINT_MARKER_SIZE,
-                    markerfacecolor="none",
-                    markeredgecolor=color,
-                    linestyle="none",
-                    zorder=3,
-                )
-
+        _draw_goals(ax, scenario, fleet, 0.6 * scene_arrow)
         self.trails: list[LineCollection] = []
-        self.discs: list[mpatches.Circle | Line2D] = []
-        self.headings: list[mpatches.FancyArrow] = []
-        for traj, color, radius, length in zip(
-            plan.vehicles, fleet.colors, fleet.radii, self.arrow_lengths, strict=True
+        self.discs: list[Circle | Line2D] = []
+        self.headings: list[FancyArrow] = []
+        for traj, radius, length in zip(
+            plan.vehicles, fleet.radii, self.arrow_lengths, strict=True
         ):
             trail = LineCollection([], linewidths=2.0, zorder=4)
             ax.add_collection(trail)
             self.trails.append(trail)
             x0, y0 = float(traj.samples.x[0]), float(traj.samples.y[0])
-            disc: mpatches.Circle | Line2D
-            if radius > 0.0:
-                disc = mpatches.Circle((x0, y0), radius, linewidth=1.5, zorder=6)
-                ax.add_patch(disc)
-            else:
-                # A radius-0 vehicle is a point: a marker of fixed screen size keeps it visible.
-                (disc,) = ax.plot(
-                    [x0],
-                    [y0],
-                    marker="o",
-                    markersize=POINT_MARKER_SIZE,
-                    linestyle="none",
-                    zorder=6,
-                )
-            self.discs.append(disc)
-            arrow = mpatches.FancyArrow(
-                x0,
-                y0,
-                length,
-                0.0,
-                width=0.08 * length,
-                head_width=0.35 * length,
-                head_length=0.3 * length,
-                length_includes_head=True,
-                color="k",
-                zorder=7,
-            )
-            ax.add_patch(arrow)
-            self.headings.append(arrow)
-
+            self.discs.append(_vehicle_marker(ax, x0, y0, radius))
+            self.headings.append(_heading_arrow(ax, x0, y0, length))
         self.pair_lines = LineCollection([], colors=[FLASH], linewidths=2.0, zorder=8)
         ax.add_collection(self.pair_lines)
-        self.clock = ax.text(
-            0.02,
-            0.97,
-            "",
-            transform=ax.transAxes,
-            ha="left",
-            va="top",
-            fontsize=11,
-            family="monospace",
-            zorder=9,
-            bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.8, "edgecolor": "0.7"},
-        )
+        self.clock = _clock(ax)
 
     def update(self, state: FrameState) -> list[Artist]:
         """Move every artist to ``state``; returns the changed artists."""
@@ -276,11 +219,11 @@ class _FleetArtists:
         ):
             x, y = (float(c) for c in state.positions[k])
             edge, face = (FLASH, FLASH_FACE) if k in flashing else (color, (*color[:3], 0.45))
-            if isinstance(disc, mpatches.Circle):
+            if self.radii[k] > 0.0:  # a Circle (see _vehicle_marker)
                 disc.set_center((x, y))
                 disc.set_edgecolor(edge)
                 disc.set_facecolor(face)
-            else:
+            else:  # a Line2D marker
                 disc.set_data([x], [y])
                 disc.set_markeredgecolor(edge)
                 disc.set_markerfacecolor(face)
@@ -313,17 +256,104 @@ class _FleetArtists:
         trail.set_color(colors)
 
 
+def _draw_goals(ax: Axes, scenario: Scenario, fleet: Fleet, length: float) -> None:
+    """The goal of every vehicle: a hollow arrow of ``length`` (m) and a dotted footprint (a
+    hollow marker for radius 0); static, drawn once."""
+    from matplotlib import patches as mpatches
+
+    for idx, color, radius in zip(fleet.index, fleet.colors, fleet.radii, strict=True):
+        goal = scenario.vehicles[idx].goal
+        pose_arrow(ax, goal, length, color, hollow=True)
+        if radius > 0.0:
+            ax.add_patch(
+                mpatches.Circle(
+                    (float(goal[0]), float(goal[1])),
+                    radius,
+                    fill=False,
+                    edgecolor=color,
+                    linestyle=":",
+                    linewidth=1.0,
+                    zorder=3,
+                )
+            )
+        else:
+            ax.plot(
+                [float(goal[0])],
+                [float(goal[1])],
+                marker="o",
+                markersize=POINT_MARKER_SIZE,
+                markerfacecolor="none",
+                markeredgecolor=color,
+                linestyle="none",
+                zorder=3,
+            )
+
+
+def _vehicle_marker(ax: Axes, x: float, y: float, radius: float) -> Circle | Line2D:
+    """A disc of ``radius`` (m) at ``(x, y)``; for radius 0 a marker of fixed screen size, which
+    keeps a point vehicle visible."""
+    from matplotlib import patches as mpatches
+
+    if radius > 0.0:
+        disc = mpatches.Circle((x, y), radius, linewidth=1.5, zorder=6)
+        ax.add_patch(disc)
+        return disc
+    (marker,) = ax.plot(
+        [x], [y], marker="o", markersize=POINT_MARKER_SIZE, linestyle="none", zorder=6
+    )
+    return marker
+
+
+def _heading_arrow(ax: Axes, x: float, y: float, length: float) -> FancyArrow:
+    """A black arrow of ``length`` (m) from ``(x, y)``, pointing east until the first update."""
+    from matplotlib import patches as mpatches
+
+    arrow = mpatches.FancyArrow(
+        x,
+        y,
+        length,
+        0.0,
+        width=0.08 * length,
+        head_width=0.35 * length,
+        head_length=0.3 * length,
+        length_includes_head=True,
+        color="k",
+        zorder=7,
+    )
+    ax.add_patch(arrow)
+    return arrow
+
+
+def _clock(ax: Axes) -> Text:
+    """The simulated time, top left in axes coordinates."""
+    return ax.text(
+        0.02,
+        0.97,
+        "",
+        transform=ax.transAxes,
+        ha="left",
+        va="top",
+        fontsize=11,
+        family="monospace",
+        zorder=9,
+        bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.8, "edgecolor": "0.7"},
+    )
+
+
 def _build_figure(
     scenario: Scenario, plan: Plan, trail_s: float, dpi: float
 ) -> tuple[Figure, _FleetArtists]:
     """Static scene (workspace, obstacles, goals) plus the moving artists, on an Agg figure."""
-    xmin, ymin, xmax, ymax = _scene_extent(scenario, plan)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    xmin, ymin, xmax, ymax = scene_extent(scenario, plan)
     width = 6.0
     height = float(np.clip(width * (ymax - ymin) / max(xmax - xmin, 1e-9), 3.0, 9.0))
     fig = Figure(figsize=(width, height), dpi=dpi, layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
-    _draw_environment(ax, scenario)
+    draw_environment(ax, scenario)
     artists = _FleetArtists(ax, scenario, plan, trail_s)
     ax.set_xlim(xmin, xmax)
     ax.set_ylim(ymin, ymax)
@@ -364,6 +394,33 @@ def animate(
     than :data:`MAX_FRAMES` frames.
     """
     target = Path(path)
+    suffix = _check_arguments(target, plan, fps=fps, speed=speed, trail_s=trail_s, dpi=dpi)
+    times = _frame_times(plan, fps, speed)
+    positions, headings, too_close = _fleet_states(scenario, plan, times)
+    states = [
+        FrameState(float(t), positions[i], headings[i], too_close[i]) for i, t in enumerate(times)
+    ]
+    fig, artists = _build_figure(scenario, plan, trail_s, dpi)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    writer = _writer(suffix, fps)
+    with atomic_path(target) as tmp:  # an interrupted run never leaves half an animation
+        if suffix == ".html":
+            with tempfile.TemporaryDirectory() as work:
+                player = Path(work, "player.html")
+                _render(writer, fig, artists, states, player, dpi)
+                page = _html_page(scenario.name, player.read_text(encoding="utf-8"))
+            tmp.write_text(page, encoding="utf-8")
+        else:
+            _render(writer, fig, artists, states, tmp, dpi)
+    return target
+
+
+def _check_arguments(
+    target: Path, plan: Plan, *, fps: float, speed: float, trail_s: float, dpi: float
+) -> str:
+    """Refuse what :func:`animate` cannot do before anything is drawn; returns the suffix."""
+    from matplotlib import animation as mpl_animation
+
     suffix = target.suffix.lower()
     if suffix not in FORMATS:
         raise AnimationError(
@@ -384,42 +441,28 @@ def animate(
         raise AnimationError(
             "writing .mp4 needs ffmpeg on PATH; install ffmpeg or write .gif/.html"
         )
+    return suffix
 
-    times = _frame_times(plan, fps, speed)
-    positions, headings, too_close = _fleet_states(scenario, plan, times)
-    states = [
-        FrameState(float(t), positions[i], headings[i], too_close[i]) for i, t in enumerate(times)
-    ]
-    fig, artists = _build_figure(scenario, plan, trail_s, dpi)
-    target.parent.mkdir(parents=True, exist_ok=True)
 
-    writer: mpl_animation.AbstractMovieWriter
+def _writer(suffix: str, fps: float) -> AbstractMovieWriter:
+    """The matplotlib movie writer of a format in :data:`FORMATS`."""
+    from matplotlib import animation as mpl_animation
+
     if suffix == ".gif":
-        writer = mpl_animation.PillowWriter(fps=fps)
-    elif suffix == ".mp4":
-        writer = mpl_animation.FFMpegWriter(fps=fps)
-    else:
-        # What Animation.to_jshtml() uses, made directly so the embed limit can be raised:
-        # beyond it matplotlib drops frames with only a warning.
-        writer = mpl_animation.HTMLWriter(
-            fps=fps, embed_frames=True, default_mode="once", embed_limit=HTML_EMBED_LIMIT_MB
-        )
-        writer.frame_format = "png"
-
-    with atomic_path(target) as tmp:  # an interrupted run never leaves half an animation
-        if suffix == ".html":
-            with tempfile.TemporaryDirectory() as work:
-                player = Path(work, "player.html")
-                _render(writer, fig, artists, states, player, dpi)
-                page = _html_page(scenario.name, player.read_text(encoding="utf-8"))
-            tmp.write_text(page, encoding="utf-8")
-        else:
-            _render(writer, fig, artists, states, tmp, dpi)
-    return target
+        return mpl_animation.PillowWriter(fps=fps)
+    if suffix == ".mp4":
+        return mpl_animation.FFMpegWriter(fps=fps)
+    # What Animation.to_jshtml() uses, made directly so the embed limit can be raised:
+    # beyond it matplotlib drops frames with only a warning.
+    writer = mpl_animation.HTMLWriter(
+        fps=fps, embed_frames=True, default_mode="once", embed_limit=HTML_EMBED_LIMIT_MB
+    )
+    writer.frame_format = "png"
+    return writer
 
 
 def _render(
-    writer: mpl_animation.AbstractMovieWriter,
+    writer: AbstractMovieWriter,
     fig: Figure,
     artists: _FleetArtists,
     states: Sequence[FrameState],

@@ -1,8 +1,10 @@
 """Figures of a plan: paths, speed, accelerations and pair separation (the paper's Figs. 5-8).
 
 Every ``plot_*`` function draws on the axes it is given (``ax=``/``axes=``) or on new ones, and
-returns them, so callers can compose figures. This module and :mod:`fleetplan.viz.animate` are the only
-places that import matplotlib; the numeric core never does.
+returns them, so callers can compose figures. Only :mod:`fleetplan.viz` imports matplotlib (the
+numeric core never does), and only inside the functions that draw, so importing this module is
+cheap and works without matplotlib; the helpers shared with :mod:`fleetplan.viz.animate` are in
+:mod:`fleetplan.viz.draw`.
 
 :func:`save_figures` renders with matplotlib's Agg canvas attached to a bare
 :class:`~matplotlib.figure.Figure`, so it needs no display, changes no global backend and leaves
@@ -13,21 +15,30 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib import colormaps
-from matplotlib import patches as mpatches
-from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
+from fleetplan.io.atomic import atomic_path
 from fleetplan.model.result import Plan, VehicleTrajectory
+from fleetplan.viz.draw import (
+    Color,
+    arrow_length,
+    draw_environment,
+    match_fleet,
+    plan_title,
+    pose_arrow,
+    scene_extent,
+    separation_matrix,
+    vehicle_colors,
+)
 
 if TYPE_CHECKING:
-    from fleetplan.model.scenario import Scenario
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from fleetplan.model.scenario import Scenario, Vehicle
 
 __all__ = [
     "plan_title",
@@ -42,184 +53,6 @@ __all__ = [
 FIGURE_DPI = 120
 MAX_LEGEND_ENTRIES = 12  # beyond this a legend covers the data; vehicle ids label the paths
 MAX_PAIR_LINES = 45  # every pair of ten vehicles; a larger fleet shows only its closest pairs
-OBSTACLE_FACE = "0.55"
-INFLATED_EDGE = "0.35"
-Color = tuple[float, float, float, float]
-
-
-# --------------------------------------------------------------------------------------------
-# shared helpers (also used by fleetplan.viz.animate)
-
-
-@dataclass(frozen=True)
-class _Fleet:
-    """The plan's vehicles matched to the scenario's: ``index[k]`` is the scenario index of
-    ``plan.vehicles[k]``; colours and limits follow the scenario index so they stay the same in
-    every figure, whatever order the plan lists its vehicles in."""
-
-    trajectories: tuple[VehicleTrajectory, ...]
-    index: tuple[int, ...]
-    colors: tuple[Color, ...]
-    radii: tuple[float, ...]
-
-
-def vehicle_colors(n: int) -> list[Color]:
-    """``n`` RGBA colours, one per vehicle: tab10 for up to 10 vehicles, tab20 beyond, cycling."""
-    cmap = colormaps["tab10" if n <= 10 else "tab20"]
-    k = cmap.N
-    return [tuple(float(c) for c in cmap(i % k)) for i in range(n)]  # type: ignore[misc]
-
-
-def _fleet(scenario: Scenario, plan: Plan) -> _Fleet:
-    """Match plan trajectories to scenario vehicles by id; an unknown id is an error."""
-    ids = [v.id for v in scenario.vehicles]
-    colors = vehicle_colors(len(ids))
-    index: list[int] = []
-    for traj in plan.vehicles:
-        if traj.id not in ids:
-            raise ValueError(
-                f"plan vehicle {traj.id!r} is not in scenario {scenario.name!r} "
-                f"(vehicles: {', '.join(ids)})"
-            )
-        index.append(ids.index(traj.id))
-    return _Fleet(
-        trajectories=tuple(plan.vehicles),
-        index=tuple(index),
-        colors=tuple(colors[i] for i in index),
-        radii=tuple(float(scenario.vehicles[i].radius) for i in index),
-    )
-
-
-def plan_title(scenario: Scenario, plan: Plan) -> str:
-    """``"<name> - makespan 2.41 s - feasible"`` (or ``INFEASIBLE``)."""
-    status = "feasible" if plan.feasible else "INFEASIBLE"
-    return f"{scenario.name} \u2014 makespan {plan.makespan:.2f} s \u2014 {status}"
-
-
-def _max_radius(scenario: Scenario) -> float:
-    return max((float(v.radius) for v in scenario.vehicles), default=0.0)
-
-
-def _scene_extent(scenario: Scenario, plan: Plan) -> tuple[float, float, float, float]:
-    """``(xmin, ymin, xmax, ymax)`` to show: the workspace if there is one, else everything drawn."""
-    if scenario.workspace is not None:
-        xmin, ymin, xmax, ymax = (float(c) for c in scenario.workspace)
-    else:
-        xs: list[np.ndarray] = []
-        ys: list[np.ndarray] = []
-        for traj in plan.vehicles:
-            xs.append(np.asarray(traj.samples.x, dtype=float))
-            ys.append(np.asarray(traj.samples.y, dtype=float))
-        for vehicle in scenario.vehicles:
-            xs.append(np.array([vehicle.start[0], vehicle.goal[0]], dtype=float))
-            ys.append(np.array([vehicle.start[1], vehicle.goal[1]], dtype=float))
-        for obstacle in scenario.obstacles:
-            bx0, by0, bx1, by1 = obstacle.shapely().bounds
-            xs.append(np.array([bx0, bx1]))
-            ys.append(np.array([by0, by1]))
-        x = np.concatenate(xs) if xs else np.zeros(1)
-        y = np.concatenate(ys) if ys else np.zeros(1)
-        xmin, xmax = float(np.nanmin(x)), float(np.nanmax(x))
-        ymin, ymax = float(np.nanmin(y)), float(np.nanmax(y))
-    # Margin so discs and arrows at the border stay visible.
-    pad = max(0.05 * max(xmax - xmin, ymax - ymin), 2.0 * _max_radius(scenario), 0.5)
-    return xmin - pad, ymin - pad, xmax + pad, ymax + pad
-
-
-def _arrow_length(scenario: Scenario, plan: Plan) -> float:
-    """Heading arrows scale with the scene so they read at any size."""
-    xmin, ymin, xmax, ymax = _scene_extent(scenario, plan)
-    return 0.06 * max(xmax - xmin, ymax - ymin)
-
-
-def _draw_environment(ax: Axes, scenario: Scenario) -> None:
-    """Workspace rectangle, obstacles filled, and their outlines inflated by the largest vehicle
-    radius (the region a vehicle centre must avoid) dashed."""
-    if scenario.workspace is not None:
-        xmin, ymin, xmax, ymax = (float(c) for c in scenario.workspace)
-        ax.add_patch(
-            mpatches.Rectangle(
-                (xmin, ymin),
-                xmax - xmin,
-                ymax - ymin,
-                fill=False,
-                edgecolor="0.2",
-                linewidth=1.2,
-                label="workspace",
-                zorder=1,
-            )
-        )
-    inflate = _max_radius(scenario)
-    for k, obstacle in enumerate(scenario.obstacles):
-        label = "obstacle" if k == 0 else None
-        geometry = obstacle.shapely()
-        if hasattr(obstacle, "center") and hasattr(obstacle, "radius"):
-            # Draw circles exactly rather than as shapely's polygon approximation.
-            ax.add_patch(
-                mpatches.Circle(
-                    tuple(float(c) for c in obstacle.center),
-                    float(obstacle.radius),
-                    facecolor=OBSTACLE_FACE,
-                    edgecolor="0.3",
-                    label=label,
-                    zorder=2,
-                )
-            )
-        else:
-            for exterior in _exteriors(geometry):
-                ax.add_patch(
-                    mpatches.Polygon(
-                        exterior,
-                        closed=True,
-                        facecolor=OBSTACLE_FACE,
-                        edgecolor="0.3",
-                        label=label,
-                        zorder=2,
-                    )
-                )
-                label = None
-        if inflate > 0.0:
-            for n, exterior in enumerate(_exteriors(geometry.buffer(inflate))):
-                ax.add_patch(
-                    mpatches.Polygon(
-                        exterior,
-                        closed=True,
-                        fill=False,
-                        edgecolor=INFLATED_EDGE,
-                        linestyle="--",
-                        linewidth=0.9,
-                        zorder=2,
-                        label=f"inflated by {inflate:g} m" if k == 0 and n == 0 else None,
-                    )
-                )
-
-
-def _exteriors(geometry: Any) -> list[np.ndarray]:
-    """Exterior rings of a shapely (Multi)Polygon, each of shape ``(n, 2)``."""
-    parts = getattr(geometry, "geoms", [geometry])
-    return [np.asarray(p.exterior.coords, dtype=float) for p in parts if not p.is_empty]
-
-
-def _pose_arrow(
-    ax: Axes, pose: Sequence[float], length: float, color: Color, *, hollow: bool
-) -> mpatches.FancyArrow:
-    x, y, heading = (float(c) for c in pose[:3])
-    arrow = mpatches.FancyArrow(
-        x,
-        y,
-        length * np.cos(heading),
-        length * np.sin(heading),
-        width=0.12 * length,
-        head_width=0.4 * length,
-        head_length=0.35 * length,
-        length_includes_head=True,
-        facecolor="none" if hollow else color,
-        edgecolor=color,
-        linewidth=1.2,
-        zorder=5,
-    )
-    ax.add_patch(arrow)
-    return arrow
 
 
 def _limit_lines(
@@ -270,58 +103,19 @@ def plot_paths(scenario: Scenario, plan: Plan, ax: Axes | None = None) -> Axes:
     crosses, and the aspect is equal.
     """
     ax = _new_axes(ax)
-    fleet = _fleet(scenario, plan)
-    _draw_environment(ax, scenario)
-    length = _arrow_length(scenario, plan)
+    fleet = match_fleet(scenario, plan)
+    draw_environment(ax, scenario)
+    length = arrow_length(scenario, plan)
     for traj, idx, color, radius in zip(
         fleet.trajectories, fleet.index, fleet.colors, fleet.radii, strict=True
     ):
-        vehicle = scenario.vehicles[idx]
-        ax.plot(traj.samples.x, traj.samples.y, color=color, linewidth=1.8, label=traj.id, zorder=4)
-        polygons = _control_polygons(traj.segments)
-        if polygons.size:
-            ax.plot(
-                polygons[:, 0],
-                polygons[:, 1],
-                color=color,
-                alpha=0.35,
-                linewidth=0.7,
-                linestyle=":",
-                marker=".",
-                markersize=3,
-                zorder=3,
-            )
-        _pose_arrow(ax, vehicle.start, length, color, hollow=False)
-        _pose_arrow(ax, vehicle.goal, length, color, hollow=True)
-        if radius > 0.0:
-            for pose, style in ((vehicle.start, "-"), (vehicle.goal, ":")):
-                ax.add_patch(
-                    mpatches.Circle(
-                        (float(pose[0]), float(pose[1])),
-                        radius,
-                        fill=False,
-                        edgecolor=color,
-                        linestyle=style,
-                        linewidth=0.9,
-                        zorder=4,
-                    )
-                )
-        ax.annotate(
-            traj.id,
-            (float(vehicle.start[0]), float(vehicle.start[1])),
-            xytext=(4, 4),
-            textcoords="offset points",
-            color=color,
-            fontsize=9,
-            fontweight="bold",
-            zorder=6,
-        )
+        _draw_vehicle_path(ax, traj, scenario.vehicles[idx], color, radius, length)
     if plan.violations:
         where = np.array([v.position for v in plan.violations], dtype=float)
         ax.scatter(
             where[:, 0], where[:, 1], marker="x", color="red", s=40, zorder=7, label="violation"
         )
-    xmin, ymin, xmax, ymax = _scene_extent(scenario, plan)
+    xmin, ymin, xmax, ymax = scene_extent(scenario, plan)
     ax.set_xlim(xmin, xmax)
     ax.set_ylim(ymin, ymax)
     ax.set_aspect("equal", adjustable="box")
@@ -330,6 +124,53 @@ def plot_paths(scenario: Scenario, plan: Plan, ax: Axes | None = None) -> Axes:
     ax.set_title(plan_title(scenario, plan))
     _legend(ax, len(plan.vehicles))
     return ax
+
+
+def _draw_vehicle_path(
+    ax: Axes, traj: VehicleTrajectory, vehicle: Vehicle, color: Color, radius: float, length: float
+) -> None:
+    """One vehicle of :func:`plot_paths`: path, control polygons, end poses, footprints, id."""
+    from matplotlib import patches as mpatches
+
+    ax.plot(traj.samples.x, traj.samples.y, color=color, linewidth=1.8, label=traj.id, zorder=4)
+    polygons = _control_polygons(traj.segments)
+    if polygons.size:
+        ax.plot(
+            polygons[:, 0],
+            polygons[:, 1],
+            color=color,
+            alpha=0.35,
+            linewidth=0.7,
+            linestyle=":",
+            marker=".",
+            markersize=3,
+            zorder=3,
+        )
+    pose_arrow(ax, vehicle.start, length, color, hollow=False)
+    pose_arrow(ax, vehicle.goal, length, color, hollow=True)
+    if radius > 0.0:
+        for pose, style in ((vehicle.start, "-"), (vehicle.goal, ":")):
+            ax.add_patch(
+                mpatches.Circle(
+                    (float(pose[0]), float(pose[1])),
+                    radius,
+                    fill=False,
+                    edgecolor=color,
+                    linestyle=style,
+                    linewidth=0.9,
+                    zorder=4,
+                )
+            )
+    ax.annotate(
+        traj.id,
+        (float(vehicle.start[0]), float(vehicle.start[1])),
+        xytext=(4, 4),
+        textcoords="offset points",
+        color=color,
+        fontsize=9,
+        fontweight="bold",
+        zorder=6,
+    )
 
 
 def _control_polygons(segments: np.ndarray) -> np.ndarray:
@@ -345,7 +186,7 @@ def _control_polygons(segments: np.ndarray) -> np.ndarray:
 def plot_speed(scenario: Scenario, plan: Plan, ax: Axes | None = None) -> Axes:
     """Speed ``|v|`` (m/s) over time, one line per vehicle, and ``v_max`` dashed (Fig. 6)."""
     ax = _new_axes(ax)
-    fleet = _fleet(scenario, plan)
+    fleet = match_fleet(scenario, plan)
     for traj, color in zip(fleet.trajectories, fleet.colors, strict=True):
         ax.plot(traj.samples.t, np.abs(traj.samples.v), color=color, label=traj.id)
     _limit_lines(
@@ -378,7 +219,7 @@ def plot_accelerations(
         if len(axes) != 2:
             raise ValueError(f"axes: expected 2 axes (tangential, radial), got {len(axes)}")
         ax_t, ax_r = axes
-    fleet = _fleet(scenario, plan)
+    fleet = match_fleet(scenario, plan)
     limits = [scenario.vehicle_limits(i) for i in fleet.index]
     for traj, color in zip(fleet.trajectories, fleet.colors, strict=True):
         ax_t.plot(traj.samples.t, traj.samples.a_t, color=color, label=traj.id)
@@ -453,10 +294,10 @@ def plot_separation(scenario: Scenario, plan: Plan, ax: Axes | None = None) -> A
     distance of the closest of all pairs at each instant.
     """
     ax = _new_axes(ax)
-    fleet = _fleet(scenario, plan)
+    fleet = match_fleet(scenario, plan)
     n_v = len(plan.vehicles)
     n_pairs = n_v * (n_v - 1) // 2
-    required = _separation_matrix(scenario, fleet)
+    required = separation_matrix(scenario, fleet)
     pairs: list[tuple[int, int]] = []
     if n_pairs:
         t, positions = _positions_on_grid(plan)
@@ -491,21 +332,6 @@ def plot_separation(scenario: Scenario, plan: Plan, ax: Axes | None = None) -> A
     return ax
 
 
-def _separation_matrix(scenario: Scenario, fleet: _Fleet) -> np.ndarray:
-    """Required centre distance (m) of every pair of the plan's vehicles, ``(V, V)``, zero
-    diagonal."""
-    index = np.asarray(fleet.index, dtype=int)
-    matrix = getattr(scenario, "separation_matrix", None)
-    if matrix is not None:  # vectorised when the scenario offers it
-        return np.asarray(matrix(), dtype=float)[np.ix_(index, index)]
-    n = len(index)
-    required = np.zeros((n, n))
-    for k in range(n):
-        for l in range(k + 1, n):
-            required[k, l] = required[l, k] = float(scenario.separation(index[k], index[l]))
-    return required
-
-
 def _legend(ax: Axes, n_entries: int) -> None:
     """A legend, unless there are so many entries that it would hide the plot."""
     if 0 < n_entries <= MAX_LEGEND_ENTRIES:
@@ -518,6 +344,9 @@ def _legend(ax: Axes, n_entries: int) -> None:
 
 def _agg_figure(figsize: tuple[float, float]) -> Figure:
     """A figure with its own Agg canvas: renders headless, not tracked by pyplot."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=figsize, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
@@ -525,8 +354,6 @@ def _agg_figure(figsize: tuple[float, float]) -> Figure:
 
 def _save_atomic(fig: Figure, target: Path, dpi: int) -> Path:
     """Save a PNG so readers see the old file or the complete new one, never half of it."""
-    from fleetplan.model.result import atomic_path
-
     with atomic_path(target) as tmp:
         fig.savefig(tmp, format="png", dpi=dpi)
     return target
@@ -541,52 +368,58 @@ def save_figures(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     title = plan_title(scenario, plan)
-
-    def single(draw: Callable[[Figure], None], figsize: tuple[float, float]) -> Figure:
-        fig = _agg_figure(figsize)
-        draw(fig)
-        return fig
-
-    def paths(fig: Figure) -> None:
-        plot_paths(scenario, plan, ax=fig.add_subplot())
-
-    def speed(fig: Figure) -> None:
-        plot_speed(scenario, plan, ax=fig.add_subplot())
-        fig.suptitle(title)
-
-    def accelerations(fig: Figure) -> None:
-        plot_accelerations(scenario, plan, axes=fig.subplots(2, 1, sharex=True))
-        fig.suptitle(title)
-
-    def separation(fig: Figure) -> None:
-        plot_separation(scenario, plan, ax=fig.add_subplot())
-        fig.suptitle(title)
-
-    def overview(fig: Figure) -> None:
-        grid = fig.add_gridspec(4, 2, width_ratios=(1.15, 1.0))
-        ax_paths = fig.add_subplot(grid[:, 0])
-        ax_speed = fig.add_subplot(grid[0, 1])
-        ax_t = fig.add_subplot(grid[1, 1], sharex=ax_speed)
-        ax_r = fig.add_subplot(grid[2, 1], sharex=ax_speed)
-        ax_sep = fig.add_subplot(grid[3, 1], sharex=ax_speed)
-        plot_paths(scenario, plan, ax=ax_paths)
-        ax_paths.set_title("Paths")
-        plot_speed(scenario, plan, ax=ax_speed)
-        plot_accelerations(scenario, plan, axes=(ax_t, ax_r))
-        plot_separation(scenario, plan, ax=ax_sep)
-        for ax in (ax_speed, ax_t, ax_r):
-            ax.set_xlabel("")
-        fig.suptitle(title)
-
-    jobs: list[tuple[str, Callable[[Figure], None], tuple[float, float]]] = [
-        ("paths.png", paths, (7.0, 7.0)),
-        ("speed.png", speed, (7.0, 4.0)),
-        ("accelerations.png", accelerations, (7.0, 6.0)),
-        ("separation.png", separation, (7.0, 4.0)),
-        ("overview.png", overview, (14.0, 9.0)),
-    ]
     written: list[Path] = []
-    for name, draw, figsize in jobs:
-        fig = single(draw, figsize)
+    for name, draw, figsize in FIGURES:
+        fig = _agg_figure(figsize)
+        draw(fig, scenario, plan, title)
         written.append(_save_atomic(fig, out / name, dpi))
     return written
+
+
+def _paths_figure(fig: Figure, scenario: Scenario, plan: Plan, title: str) -> None:
+    plot_paths(scenario, plan, ax=fig.add_subplot())  # the axes title is the plan title
+
+
+def _speed_figure(fig: Figure, scenario: Scenario, plan: Plan, title: str) -> None:
+    plot_speed(scenario, plan, ax=fig.add_subplot())
+    fig.suptitle(title)
+
+
+def _accelerations_figure(fig: Figure, scenario: Scenario, plan: Plan, title: str) -> None:
+    plot_accelerations(scenario, plan, axes=fig.subplots(2, 1, sharex=True))
+    fig.suptitle(title)
+
+
+def _separation_figure(fig: Figure, scenario: Scenario, plan: Plan, title: str) -> None:
+    plot_separation(scenario, plan, ax=fig.add_subplot())
+    fig.suptitle(title)
+
+
+def _overview_figure(fig: Figure, scenario: Scenario, plan: Plan, title: str) -> None:
+    """Paths on the left, speed, accelerations and separation stacked on the right."""
+    grid = fig.add_gridspec(4, 2, width_ratios=(1.15, 1.0))
+    ax_paths = fig.add_subplot(grid[:, 0])
+    ax_speed = fig.add_subplot(grid[0, 1])
+    ax_t = fig.add_subplot(grid[1, 1], sharex=ax_speed)
+    ax_r = fig.add_subplot(grid[2, 1], sharex=ax_speed)
+    ax_sep = fig.add_subplot(grid[3, 1], sharex=ax_speed)
+    plot_paths(scenario, plan, ax=ax_paths)
+    ax_paths.set_title("Paths")
+    plot_speed(scenario, plan, ax=ax_speed)
+    plot_accelerations(scenario, plan, axes=(ax_t, ax_r))
+    plot_separation(scenario, plan, ax=ax_sep)
+    for ax in (ax_speed, ax_t, ax_r):
+        ax.set_xlabel("")
+    fig.suptitle(title)
+
+
+#: ``(file name, drawing, figure size in inches)`` of every file :func:`save_figures` writes.
+FIGURES: tuple[
+    tuple[str, Callable[[Figure, Scenario, Plan, str], None], tuple[float, float]], ...
+] = (
+    ("paths.png", _paths_figure, (7.0, 7.0)),
+    ("speed.png", _speed_figure, (7.0, 4.0)),
+    ("accelerations.png", _accelerations_figure, (7.0, 6.0)),
+    ("separation.png", _separation_figure, (7.0, 4.0)),
+    ("overview.png", _overview_figure, (14.0, 9.0)),
+)

@@ -1,0 +1,387 @@
+"""The arguments of every ``fleetplan`` command (argparse only: building the parser imports no
+numpy, no library module, so ``fleetplan --help`` is instant).
+
+Each subcommand names the module and function that run it (``command_module``, ``handler``);
+:func:`fleetplan.cli.app.main` imports that module only when the command runs.
+:func:`clcbs_options` and :func:`clcbs_kwargs` are shared by ``plan``, ``convert`` and
+``export-schedule``, so all three read CL-CBS instances with the same options.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Callable
+from typing import Any, NoReturn
+
+from fleetplan import __version__
+from fleetplan.cli.errors import EXIT_INPUT
+
+__all__ = [
+    "CLCBS_NUMBERS",
+    "MIN_DT_S",
+    "build_parser",
+    "clcbs_kwargs",
+    "clcbs_options",
+    "non_negative_int",
+    "number",
+    "positive",
+    "whole",
+]
+
+#: Smallest ``--dt`` (s): a finer grid only inflates the result file (and can exhaust memory).
+MIN_DT_S = 1e-4
+
+#: ``(flag, dest, convert_clcbs keyword, help)``; the defaults live in
+#: ``fleetplan.io.clcbs.CLCBS_DEFAULTS``.
+CLCBS_NUMBERS = (
+    ("--radius", "clcbs_radius", "radius", "vehicle disc radius, m (default 1.8)"),
+    (
+        "--min-separation",
+        "clcbs_min_separation",
+        "min_separation",
+        "least centre distance of two vehicles, m (default 3.6)",
+    ),
+    (
+        "--obstacle-radius",
+        "clcbs_obstacle_radius",
+        "obstacle_radius",
+        "obstacle radius, m (default 0.8)",
+    ),
+    ("--v-max", "clcbs_v_max", "v_max", "speed limit, m/s (default 2)"),
+    ("--a-t-max", "clcbs_a_t_max", "a_t_max", "tangential acceleration limit, m/s^2 (default 1)"),
+    ("--a-r-max", "clcbs_a_r_max", "a_r_max", "radial acceleration limit, m/s^2 (default 1)"),
+)
+
+#: ``add(name, "module:function", help)`` creates one subcommand run by that function.
+AddCommand = Callable[[str, str, str], argparse.ArgumentParser]
+
+
+# -- argument types ----------------------------------------------------------------------------
+def positive(kind: type = float, minimum: float | None = None) -> Callable[[str], Any]:
+    """A finite number > 0 (and >= ``minimum`` if given)."""
+
+    def parse(text: str) -> Any:
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not (value > 0 and value != float("inf")):  # also refuses NaN
+            raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+        if minimum is not None and value < minimum:
+            raise argparse.ArgumentTypeError(f"must be >= {minimum:g}, got {text!r}")
+        return value
+
+    return parse
+
+
+def non_negative_int(text: str) -> int:
+    """A whole number >= 0 (a seed)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text!r}")
+    return value
+
+
+def number(minimum_exclusive: bool) -> Callable[[str], float]:
+    """A finite number > 0 (``minimum_exclusive``) or >= 0."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+        if value < 0 or (minimum_exclusive and value == 0):
+            raise argparse.ArgumentTypeError(
+                f"must be {'>' if minimum_exclusive else '>='} 0, got {text!r}"
+            )
+        return value
+
+    return parse
+
+
+def whole(minimum: int) -> Callable[[str], int]:
+    """A whole number >= ``minimum``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {text!r}")
+        return value
+
+    return parse
+
+
+# -- CL-CBS options, shared by plan, convert and export-schedule --------------------------------
+def clcbs_options(parser: argparse.ArgumentParser) -> None:
+    """Add the CL-CBS conversion options (``--radius`` ... ``--no-reverse``) to ``parser``.
+
+    They default to "not given", so :func:`clcbs_kwargs` passes only what the user typed and
+    :func:`fleetplan.io.clcbs.convert_clcbs` keeps the single definition of the defaults.
+    """
+    group = parser.add_argument_group(
+        "CL-CBS instances", "how a CL-CBS instance becomes a scenario (ignored for other files)"
+    )
+    for flag, dest, keyword, help_ in CLCBS_NUMBERS:
+        zero_ok = keyword in ("radius", "min_separation")
+        group.add_argument(flag, dest=dest, type=number(not zero_ok), metavar="X", help=help_)
+    group.add_argument(
+        "--turning-radius",
+        dest="clcbs_turning_radius",
+        type=number(True),
+        metavar="M",
+        help="minimum turning radius, m; curvature_max = 1/M (default 3)",
+    )
+    group.add_argument(
+        "--no-reverse",
+        dest="clcbs_no_reverse",
+        action="store_true",
+        help="forbid driving backwards (CL-CBS allows it)",
+    )
+
+
+def clcbs_kwargs(args: argparse.Namespace) -> dict[str, Any]:
+    """The :func:`fleetplan.io.clcbs.convert_clcbs` keywords the user gave on the command line."""
+    kwargs: dict[str, Any] = {}
+    for _, dest, keyword, _ in CLCBS_NUMBERS:
+        value = getattr(args, dest, None)
+        if value is not None:
+            kwargs[keyword] = value
+    turning = getattr(args, "clcbs_turning_radius", None)
+    if turning is not None:
+        kwargs["curvature_max"] = 1.0 / turning
+    if getattr(args, "clcbs_no_reverse", False):
+        kwargs["allow_reverse"] = False
+    return kwargs
+
+
+# -- the commands ------------------------------------------------------------------------------
+def _add_plan(add: AddCommand) -> None:
+    p = add(
+        "plan",
+        "plan:cmd_plan",
+        "plan a scenario (YAML/JSON, or a CL-CBS instance) and write the result",
+    )
+    p.add_argument("scenario")
+    p.add_argument("--out", default="result.json", help="result JSON (default: result.json)")
+    p.add_argument("--seed", type=non_negative_int, help="overrides planner.seed")
+    p.add_argument(
+        "--dt",
+        type=positive(minimum=MIN_DT_S),
+        default=0.01,
+        help=f"sample spacing in s (default 0.01, at least {MIN_DT_S:g})",
+    )
+    p.add_argument("--plots", metavar="DIR", help="write the figures (PNG) to DIR")
+    p.add_argument("--csv", metavar="FILE", help="write the samples as CSV")
+    p.add_argument(
+        "--method", choices=("auto", "joint", "prioritized"), help="overrides planner.method"
+    )
+    p.add_argument("--time-limit", type=positive(), help="stop the search after S seconds")
+    clcbs_options(p)
+
+
+def _add_verify(add: AddCommand) -> None:
+    p = add("verify", "verify:cmd_verify", "check a result independently, from its samples alone")
+    p.add_argument("scenario")
+    p.add_argument("result")
+
+
+def _add_validate(add: AddCommand) -> None:
+    p = add("validate", "verify:cmd_validate", "check a scenario file without planning")
+    p.add_argument("scenario")
+
+
+def _add_init(add: AddCommand) -> None:
+    p = add("init", "init:cmd_init", "write a commented template scenario")
+    p.add_argument("file")
+    p.add_argument("--force", action="store_true", help="replace an existing file")
+
+
+def _add_plot(add: AddCommand) -> None:
+    p = add("plot", "figures:cmd_plot", "draw the figures of a result")
+    p.add_argument("scenario")
+    p.add_argument("result")
+    p.add_argument("-o", "--out", required=True, metavar="DIR")
+
+
+def _add_animate(add: AddCommand) -> None:
+    p = add("animate", "figures:cmd_animate", "animate a result as .gif, .mp4 or .html")
+    p.add_argument("scenario")
+    p.add_argument("result")
+    p.add_argument("-o", "--out", required=True, metavar="FILE")
+    p.add_argument("--fps", type=positive(), default=20.0)
+    p.add_argument("--speed", type=positive(), default=1.0, help="real-time factor")
+
+
+def _add_convert(add: AddCommand) -> None:
+    p = add(
+        "convert",
+        "clcbs:cmd_convert",
+        "convert a CL-CBS benchmark instance into a fleetplan scenario",
+    )
+    p.add_argument("instance", help="CL-CBS instance YAML")
+    p.add_argument("-o", "--out", required=True, metavar="FILE", help="scenario YAML (or .json)")
+    clcbs_options(p)
+
+
+def _add_export_schedule(add: AddCommand) -> None:
+    p = add(
+        "export-schedule",
+        "clcbs:cmd_export_schedule",
+        "write a result as a CL-CBS-style schedule YAML (yaw = -heading)",
+    )
+    p.add_argument("scenario")
+    p.add_argument("result")
+    p.add_argument("-o", "--out", required=True, metavar="FILE")
+    p.add_argument(
+        "--rate",
+        type=number(True),
+        default=10.0,
+        metavar="HZ",
+        help="samples per second at most (default 10)",
+    )
+    clcbs_options(p)
+
+
+def _batch_arguments(p: argparse.ArgumentParser, *, workers_default: int | None) -> None:
+    """The options ``batch`` and ``bench-suite`` share."""
+    p.add_argument("--out", required=True, metavar="CSV", help="results CSV (appended; resumable)")
+    p.add_argument("--seeds", default="0", help="seeds, e.g. 0-4 or 0,3,7 (default 0)")
+    p.add_argument(
+        "--set",
+        dest="settings",
+        action="append",
+        metavar="KEY=VALUE[,KEY=VALUE]",
+        help="one setting, e.g. planner.particles=60,planner.method=joint; repeat for a sweep",
+    )
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers",
+        type=whole(1),
+        default=workers_default,
+        help="local worker processes (default: %s)"
+        % ("the number of CPUs" if workers_default is None else workers_default),
+    )
+    where.add_argument(
+        "--scheduler", metavar="tcp://HOST:PORT", help="use a running Dask scheduler"
+    )
+    p.add_argument("--results-dir", metavar="DIR", help="write each plan's result JSON here")
+    p.add_argument(
+        "--task-timeout",
+        type=number(True),
+        metavar="S",
+        help="abandon a task after S s (default: 3 x time limit + 30 s; none without a limit)",
+    )
+
+
+def _add_batch(add: AddCommand) -> None:
+    p = add(
+        "batch", "batch:cmd_batch", "plan many scenarios x seeds x settings on Dask, into a CSV"
+    )
+    p.add_argument("paths", nargs="+", metavar="SCENARIO_OR_DIR")
+    _batch_arguments(p, workers_default=None)
+    p.add_argument(
+        "--time-limit", type=number(True), metavar="S", help="planner time limit per task, s"
+    )
+
+
+def _add_bench_suite(add: AddCommand) -> None:
+    p = add(
+        "bench-suite",
+        "batch:cmd_bench_suite",
+        "run a benchmark folder (e.g. CL-CBS) and summarise it per set",
+    )
+    p.add_argument("dir")
+    _batch_arguments(p, workers_default=1)
+    p.add_argument(
+        "--time-limit",
+        type=number(True),
+        default=60.0,
+        metavar="S",
+        help="per task, s (default 60)",
+    )
+
+
+def _add_summary(add: AddCommand) -> None:
+    p = add("summary", "batch:cmd_summary", "summarise a batch CSV per set; optionally plot it")
+    p.add_argument("csv")
+    p.add_argument("--plot", metavar="PNG", help="write a bar/box plot")
+
+
+def _add_generate(add: AddCommand) -> None:
+    # The kinds of fleetplan.model.generate.KINDS, spelled out: the parser stays numpy-free.
+    p = add(
+        "generate", "generate:cmd_generate", "write a generated scenario (swap, crossing, random)"
+    )
+    p.add_argument("kind", choices=("swap", "crossing", "random"))
+    p.add_argument("-n", "--vehicles", type=int, required=True)
+    p.add_argument("-o", "--out", help="scenario file to write (default: print it)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--density", type=float, default=0.02, help="vehicles per m^2 (random)")
+    p.add_argument("--obstacles", type=int, default=0, help="random circular obstacles (random)")
+    p.add_argument("--radius", type=float, default=0.25, help="vehicle radius in m")
+
+
+#: In the order ``fleetplan --help`` lists them.
+COMMANDS: tuple[Callable[[AddCommand], None], ...] = (
+    _add_plan,
+    _add_verify,
+    _add_validate,
+    _add_init,
+    _add_plot,
+    _add_animate,
+    _add_convert,
+    _add_export_schedule,
+    _add_batch,
+    _add_bench_suite,
+    _add_summary,
+    _add_generate,
+)
+
+
+# -- the parser --------------------------------------------------------------------------------
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (no usage block), like every other input error."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_INPUT, f"error: {self.prog}: {message} (see {self.prog} --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``fleetplan`` parser with every subcommand; a fresh one on every call."""
+    parser = _Parser(
+        prog="fleetplan",
+        description="Collision-free paths and time-optimal trajectories for fleets of vehicles.",
+        epilog=(
+            "Exit codes: 0 ok, 1 no feasible plan / verification failed, 2 bad input, "
+            "3 internal error, 130 interrupted."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"fleetplan {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    def add(name: str, runner: str, help_: str) -> argparse.ArgumentParser:
+        module, handler = runner.split(":")
+        p = sub.add_parser(name, help=help_, description=help_)
+        p.add_argument(
+            "-v",
+            "--verbose",
+            action="count",
+            default=0,
+            help="show the library's log messages (-vv: also debug messages)",
+        )
+        p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+        p.set_defaults(command_module=f"fleetplan.cli.{module}", handler=handler)
+        return p
+
+    for add_command in COMMANDS:
+        add_command(add)
+    return parser

@@ -1,0 +1,350 @@
+"""``fleetplan plan``: the result file (one time grid, standard JSON, readable by others), the CSV,
+the table, the figures, infeasible and interrupted plans, and outputs checked before any work.
+Every plan written here is checked again by the independent judge (``fleetplan.verify``)."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+from cli.cli_checks import (
+    ENV,
+    FLEETPLAN,
+    assert_verified,
+    no_stray_files,
+    one_error_line,
+    write_yaml,
+)
+from conftest import PAPER, TINY_YAML
+
+
+# -- the paper scenario ------------------------------------------------------------------------
+def test_plan_paper_writes_result_and_prints_table(paper_run: dict[str, Any]) -> None:
+    proc = paper_run["proc"]
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""
+    data = json.loads(paper_run["out"].read_text(encoding="utf-8"))
+    assert data["format"] == "fleetplan.model.result/1"
+    assert data["scenario"] == "paper-three-vehicles"
+    assert data["feasible"] is True
+    assert data["violations"] == []
+    assert 0 < data["makespan"] <= 2.35
+    ids = [v["id"] for v in data["vehicles"]]
+    assert ids == ["v1", "v2", "v3"]
+    # One uniform time grid from 0 to the makespan, shared by every vehicle.
+    grids = [v["samples"]["t"] for v in data["vehicles"]]
+    assert all(g == grids[0] for g in grids)
+    t = grids[0]
+    assert t[0] == 0.0 and math.isclose(t[-1], data["makespan"], rel_tol=1e-12, abs_tol=1e-12)
+    steps = [b - a for a, b in itertools.pairwise(t)]
+    assert max(steps) - min(steps) < 1e-9 and max(steps) <= 0.01 + 1e-12
+    for v in data["vehicles"]:
+        assert v["finish_time"] <= data["makespan"] + 1e-12
+        assert {len(col) for col in v["samples"].values()} == {len(t)}
+    # The table: a row per vehicle, the makespan, where the result went.
+    for vid in ids:
+        assert vid in proc.stdout
+    assert f"makespan {data['makespan']:.3f} s" in proc.stdout
+    assert "feasible" in proc.stdout and "NOT feasible" not in proc.stdout
+    assert f"wrote {paper_run['out']}" in proc.stdout
+    # Not a terminal: no live progress (no cursor movement or carriage returns).
+    assert "\x1b[" not in proc.stdout and "\r" not in proc.stdout
+    assert assert_verified(PAPER, paper_run["out"]).ok
+
+
+def test_plan_csv(paper_run: dict[str, Any]) -> None:
+    data = json.loads(paper_run["out"].read_text(encoding="utf-8"))
+    lines = paper_run["csv"].read_text(encoding="utf-8").splitlines()
+    assert lines[0] == "vehicle,t,x,y,heading,v,a_t,a_r"
+    rows = [line.split(",") for line in lines[1:]]
+    k = len(data["vehicles"][0]["samples"]["t"])
+    assert len(rows) == len(data["vehicles"]) * k
+    for i, vehicle in enumerate(data["vehicles"]):
+        block = rows[i * k : (i + 1) * k]
+        assert {r[0] for r in block} == {vehicle["id"]}
+        for col, name in enumerate(("t", "x", "y", "heading", "v", "a_t", "a_r"), start=1):
+            values = [float(r[col]) for r in block]
+            assert values == pytest.approx(vehicle["samples"][name], rel=1e-8, abs=1e-8)
+
+
+def test_plan_result_json_is_standard_for_a_feasible_plan(paper_run: dict[str, Any]) -> None:
+    def refuse(name: str) -> None:
+        raise AssertionError(f"non-standard JSON constant {name}")
+
+    json.loads(paper_run["out"].read_text(encoding="utf-8"), parse_constant=refuse)
+
+
+def test_result_file_is_readable_by_others(paper_run: dict[str, Any]) -> None:
+    mode = paper_run["out"].stat().st_mode & 0o777
+    assert mode & 0o644 == 0o644, oct(mode)  # not mkstemp's private 0600
+
+
+# -- figures, infeasible, interrupted, atomic --------------------------------------------------
+def test_plan_plots_writes_pngs(tiny_scenario_file: Path, run_cli: Any, tmp_path: Path) -> None:
+    figs = tmp_path / "figs"
+    res = run_cli("plan", tiny_scenario_file, "--out", tmp_path / "r.json", "--plots", figs, "-q")
+    assert res.code == 0, res.err
+    pngs = sorted(p.name for p in figs.iterdir())
+    assert "paths.png" in pngs and len(pngs) >= 4
+    for name in pngs:
+        assert (figs / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert_verified(tiny_scenario_file, tmp_path / "r.json")
+
+
+def corridor_swap(tmp_path: Path) -> Path:
+    """Two vehicles swap ends of a 1 m wide corridor but must stay 1.5 m apart: impossible."""
+    return write_yaml(
+        tmp_path / "corridor.yaml",
+        {
+            "name": "corridor-swap",
+            "workspace": [0.0, 0.0, 10.0, 1.0],
+            "limits": {"v_max": 1.0, "a_t_max": 1.0, "a_r_max": 1.0},
+            "min_separation": 1.5,
+            "vehicles": [
+                {"id": "a", "start": [1.0, 0.5, 0.0], "goal": [9.0, 0.5, 0.0]},
+                {"id": "b", "start": [9.0, 0.5, math.pi], "goal": [1.0, 0.5, math.pi]},
+            ],
+            "planner": {"seed": 0, "particles": 6, "iterations": 5},
+        },
+    )
+
+
+def test_infeasible_plan_exits_1_and_still_writes_the_plan(tmp_path: Path, run_cli: Any) -> None:
+    out = tmp_path / "r.json"
+    scenario = corridor_swap(tmp_path)
+    res = run_cli("plan", scenario, "--out", out)
+    assert res.code == 1, res.err
+    data = json.loads(out.read_text(encoding="utf-8"))
+    assert data["feasible"] is False
+    assert data["violations"], "an infeasible plan must say what is broken"
+    assert {"separation"} <= {v["kind"] for v in data["violations"]}
+    assert all(set(v["vehicles"]) <= {"a", "b"} for v in data["violations"])
+    assert "NOT feasible" in res.out and "constraints broken" in res.out
+    assert "Traceback" not in res.err
+    assert "separation" in {c.name for c in assert_verified(scenario, out).violations}
+
+
+def u_turn(tmp_path: Path) -> Path:
+    """Goal 1 m to the left, facing back, with curvature_max 0.5 1/m (turning radius 2 m), in a
+    workspace 3 m wide: no loop of radius 2 m fits (a car route would otherwise find one)."""
+    return write_yaml(
+        tmp_path / "u-turn.yaml",
+        {
+            "name": "tight-u-turn",
+            "workspace": [-1.5, -1.0, 1.5, 2.0],
+            "limits": {"v_max": 1.0, "a_t_max": 1.0, "a_r_max": 1.0, "curvature_max": 0.5},
+            "vehicles": [{"id": "a", "start": [0.0, 0.0, 0.0], "goal": [0.0, 1.0, math.pi]}],
+            "planner": {"seed": 0, "particles": 6, "iterations": 5},
+        },
+    )
+
+
+def test_curvature_infeasible_plan_exits_1(tmp_path: Path, run_cli: Any) -> None:
+    out = tmp_path / "r.json"
+    scenario = u_turn(tmp_path)
+    res = run_cli("plan", scenario, "--out", out)
+    assert res.code == 1, res.err
+    data = json.loads(out.read_text(encoding="utf-8"))
+    assert data["feasible"] is False
+    assert [v["kind"] for v in data["violations"]] == ["curvature"]
+    assert not assert_verified(scenario, out).ok
+
+
+def test_infeasible_result_json_is_standard(tmp_path: Path, run_cli: Any) -> None:
+    out = tmp_path / "r.json"
+    scenario = u_turn(tmp_path)
+    assert run_cli("plan", scenario, "--out", out).code == 1
+    assert_verified(scenario, out)
+
+    def refuse(name: str) -> None:
+        raise ValueError(f"non-standard JSON constant {name}")
+
+    json.loads(out.read_text(encoding="utf-8"), parse_constant=refuse)
+
+
+def test_single_vehicle_result_json_is_standard(tmp_path: Path, run_cli: Any) -> None:
+    doc = yaml.safe_load(TINY_YAML)
+    doc["vehicles"] = doc["vehicles"][:1]
+    out = tmp_path / "r.json"
+    scenario = write_yaml(tmp_path / "one.yaml", doc)
+    assert run_cli("plan", scenario, "--out", out).code == 0
+    assert assert_verified(scenario, out).ok
+
+    def refuse(name: str) -> None:
+        raise ValueError(f"non-standard JSON constant {name}")
+
+    json.loads(out.read_text(encoding="utf-8"), parse_constant=refuse)
+
+
+def test_ctrl_c_writes_best_plan_and_exits_130(tmp_path: Path) -> None:
+    doc = yaml.safe_load(PAPER.read_text(encoding="utf-8"))
+    doc["planner"] = {"seed": 0, "particles": 30, "iterations": 100000}
+    scenario = write_yaml(tmp_path / "long.yaml", doc)
+    out = tmp_path / "long.json"
+    out.write_text("old result\n", encoding="utf-8")
+    proc = subprocess.Popen(
+        [str(FLEETPLAN), "plan", str(scenario), "--out", str(out), "-v"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=ENV,
+    )
+    try:
+        # Wait until the search runs (-v logs "planning: ..." just before), then Ctrl-C.
+        seen = []
+        for line in proc.stderr:  # type: ignore[union-attr]
+            seen.append(line)
+            if "planning:" in line:
+                break
+        time.sleep(1.5)
+        assert proc.poll() is None, "the search should still be running: " + "".join(seen)
+        assert out.read_text(encoding="utf-8") == "old result\n"  # replaced only when complete
+        sent = time.perf_counter()
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=60)
+        stopped_after = time.perf_counter() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    stderr = "".join(seen) + stderr
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr
+    assert "interrupted" in stderr
+    assert stopped_after < 20
+    data = json.loads(out.read_text(encoding="utf-8"))  # complete, valid JSON
+    assert data["format"] == "fleetplan.model.result/1"
+    assert isinstance(data["feasible"], bool)
+    assert data["planner"]["stopped_early"] is True
+    assert data["makespan"] > 0 and len(data["vehicles"]) == 3
+    assert "wrote" in stdout
+    no_stray_files(tmp_path, {"long.yaml", "long.json"})
+    assert_verified(scenario, out)  # the best plan so far, feasible or not, says which
+
+
+def test_bad_input_leaves_existing_result_intact(tmp_path: Path, run_cli: Any) -> None:
+    out = tmp_path / "r.json"
+    out.write_bytes(b'{"previous": "result"}')
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(TINY_YAML.replace("v_max: 1.0", "v_max: -1.0"), encoding="utf-8")
+    res = run_cli("plan", bad, "--out", out, "--csv", tmp_path / "r.csv")
+    assert res.code == 2
+    assert "limits.v_max" in one_error_line(res.err)
+    assert out.read_bytes() == b'{"previous": "result"}'
+    no_stray_files(tmp_path, {"r.json", "bad.yaml"})
+
+
+def test_failed_write_leaves_existing_result_intact(
+    tiny_scenario_file: Path, run_cli: Any, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A write that fails at the last step (the rename) keeps the old file and no temp file."""
+    import fleetplan.model.result
+
+    out = tmp_path / "r.json"
+    out.write_bytes(b"old")
+
+    def refuse(src: Any, dst: Any) -> None:
+        raise PermissionError(13, "Permission denied", str(dst))
+
+    monkeypatch.setattr(fleetplan.model.result.os, "replace", refuse)
+    res = run_cli("plan", tiny_scenario_file, "--out", out)
+    assert res.code == 2
+    assert "Permission denied" in one_error_line(res.err)
+    assert out.read_bytes() == b"old"
+    no_stray_files(tmp_path, {"r.json", "tiny.yaml"})
+
+
+def test_output_paths_are_checked_before_planning(
+    tiny_scenario_file: Path, run_cli: Any, tmp_path: Path
+) -> None:
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x", encoding="utf-8")
+    for argv, field in (
+        (["--out", blocker / "r.json"], "--out"),  # the parent is a file
+        (["--out", tmp_path], "--out"),  # a directory
+        (["--out", tiny_scenario_file], "--out"),  # would overwrite the scenario
+        (["--out", tmp_path / "r.json", "--csv", tmp_path / "r.json"], "--csv"),
+        (["--out", tmp_path / "r.json", "--plots", blocker], "--plots"),
+    ):
+        res = run_cli("plan", tiny_scenario_file, *argv)
+        assert res.code == 2, (argv, res.err)
+        assert field in one_error_line(res.err)
+    assert tiny_scenario_file.read_text(encoding="utf-8") == TINY_YAML
+    no_stray_files(tmp_path, {"a-file", "tiny.yaml"})
+
+
+# -- logging, quiet, progress ------------------------------------------------------------------
+def test_verbose_shows_log_lines(tiny_scenario_file: Path, run_cli: Any, tmp_path: Path) -> None:
+    import logging
+
+    res = run_cli("plan", tiny_scenario_file, "--out", tmp_path / "r.json", "-v")
+    assert res.code == 0
+    info = [line for line in res.err.splitlines() if line.startswith("INFO fleetplan")]
+    assert any("planning:" in line for line in info), res.err
+    assert any("wrote" in line for line in info), res.err
+    assert assert_verified(tiny_scenario_file, tmp_path / "r.json").ok
+    quiet = run_cli("plan", tiny_scenario_file, "--out", tmp_path / "r.json")
+    assert quiet.code == 0 and quiet.err == ""
+    # main() leaves the library logger as it found it: only the package's NullHandler.
+    handlers = logging.getLogger("fleetplan").handlers
+    assert [type(h) for h in handlers] == [logging.NullHandler]
+
+
+def test_progress_is_live_in_a_terminal(tmp_path: Path) -> None:
+    import pty
+
+    doc = yaml.safe_load(PAPER.read_text(encoding="utf-8"))
+    doc["planner"] = {"seed": 0, "particles": 30, "iterations": 300}
+    scenario = write_yaml(tmp_path / "s.yaml", doc)
+    master, slave = pty.openpty()
+    proc = subprocess.Popen(
+        [str(FLEETPLAN), "plan", str(scenario), "--out", str(tmp_path / "r.json")],
+        stdout=slave,
+        stderr=subprocess.PIPE,
+        env={**ENV, "TERM": "xterm"},
+    )
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            chunk = os.read(master, 65536)
+        except OSError:  # EIO: the child closed the terminal
+            break
+        if not chunk:
+            break
+        chunks.append(chunk)
+    os.close(master)
+    assert proc.wait(timeout=120) == 0
+    screen = b"".join(chunks).decode("utf-8", "replace")
+    assert "joint" in screen and "best" in screen, screen[:2000]
+    assert assert_verified(scenario, tmp_path / "r.json").ok
+    # --quiet: nothing at all, even on a terminal.
+    master, slave = pty.openpty()
+    proc = subprocess.Popen(
+        [str(FLEETPLAN), "plan", str(scenario), "--out", str(tmp_path / "r.json"), "-q"],
+        stdout=slave,
+        stderr=subprocess.PIPE,
+        env={**ENV, "TERM": "xterm"},
+    )
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            chunk = os.read(master, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        chunks.append(chunk)
+    os.close(master)
+    assert proc.wait(timeout=120) == 0
+    assert b"".join(chunks) == b""
