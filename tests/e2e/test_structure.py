@@ -14,8 +14,6 @@ import pytest
 SRC = Path(__file__).resolve().parents[2] / "src" / "fleetplan"
 MAX_LINES = 60
 MODULES = sorted(SRC.rglob("*.py"))
-#: While the modules are being split: the rules are reported, not yet enforced.
-SPLITTING = pytest.mark.xfail(reason="modules still being split", strict=False)
 
 
 def _tree(path: Path) -> ast.Module:
@@ -33,7 +31,6 @@ def _module_name(path: Path) -> str:
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-@SPLITTING
 def test_no_function_is_longer_than_sixty_lines() -> None:
     long = [
         f"{p.relative_to(SRC)}:{f.lineno} {f.name} ({f.end_lineno - f.lineno + 1} lines)"
@@ -45,7 +42,6 @@ def test_no_function_is_longer_than_sixty_lines() -> None:
     assert not long, "\n".join(long)
 
 
-@SPLITTING
 def test_no_private_name_is_imported_from_another_module() -> None:
     found = []
     for p in MODULES:
@@ -63,7 +59,6 @@ def test_no_private_name_is_imported_from_another_module() -> None:
 DEFERRED_OK = ("matplotlib", "dask", "distributed", "numba", "rich", "yaml", "numpy", "shapely")
 
 
-@SPLITTING
 def test_fleetplan_imports_sit_at_module_level() -> None:
     inner = []
     for p in MODULES:
