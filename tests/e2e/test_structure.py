@@ -55,10 +55,6 @@ def test_no_private_name_is_imported_from_another_module() -> None:
     assert not found, "\n".join(found)
 
 
-#: Heavy or optional dependencies that may be imported inside a function to keep start-up fast.
-DEFERRED_OK = ("matplotlib", "dask", "distributed", "numba", "rich", "yaml", "numpy", "shapely")
-
-
 def test_fleetplan_imports_sit_at_module_level() -> None:
     inner = []
     for p in MODULES:
