@@ -9,6 +9,7 @@ import pytest
 from fleetplan.batch.inputs import (
     BatchError,
     check_setting,
+    common_root,
     expand_paths,
     natural_key,
     parse_seeds,
@@ -95,3 +96,15 @@ def test_paths_natural_order_hidden_and_excluded(tmp_path: Path) -> None:
 def test_natural_key() -> None:
     names = ["agents10", "agents5", "agents5b", "agents20", "map"]
     assert sorted(names, key=natural_key) == ["agents5", "agents5b", "agents10", "agents20", "map"]
+
+
+def test_common_root_of_the_paths_given(tmp_path: Path) -> None:
+    (tmp_path / "m" / "a5").mkdir(parents=True)
+    (tmp_path / "m" / "a10").mkdir()
+    scenario = tmp_path / "m" / "a10" / "x.yaml"
+    scenario.write_text("name: x")
+    assert common_root([tmp_path / "m"]) == (tmp_path / "m").resolve()  # a folder: itself
+    assert common_root([scenario]) == (tmp_path / "m" / "a10").resolve()  # a file: its folder
+    assert common_root([tmp_path / "m" / "a5", scenario]) == (tmp_path / "m").resolve()
+    assert common_root([tmp_path / "m", "/"]) is None  # only the file system's root in common
+    assert common_root([]) is None

@@ -6,18 +6,29 @@ from __future__ import annotations
 import csv
 import hashlib
 import logging
+import os
+import shutil
+import socket
+import sqlite3
 import sys
 import time
 from collections.abc import Iterator
+from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
 
 import pytest
 
+import fleetplan
 from fleetplan.batch import runner
-from fleetplan.batch.inputs import BatchError
+from fleetplan.batch.columns import LEGACY_COLUMNS
+from fleetplan.batch.csvfile import CsvStore
+from fleetplan.batch.database import TABLE
+from fleetplan.batch.inputs import BatchError, common_root
+from fleetplan.batch.lock import BatchLock, lock_path
 from fleetplan.batch.runner import default_timeout, run_batch
 from fleetplan.batch.store import COLUMNS, read_rows
+from fleetplan.batch.summary import summarise, summarise_rows
 from fleetplan.batch.tasks import Task, make_tasks
 from fleetplan.cli import main as cli_main
 from fleetplan.model.result import Plan
@@ -49,8 +60,8 @@ def cluster() -> Iterator[Any]:
         yield lc
 
 
-def keys(rows: list[dict[str, Any]]) -> list[tuple[str, int, str]]:
-    return [(r["instance"], r["seed"], r["setting"]) for r in rows]
+def keys(rows: list[dict[str, Any]]) -> list[tuple[str, int, str, float | None]]:
+    return [(r["instance"], r["seed"], r["setting"], r["time_limit_s"]) for r in rows]
 
 
 def csv_lines(path: Path) -> list[list[str]]:
@@ -81,6 +92,10 @@ def test_batch_on_its_own_local_cluster(suite: Path, tmp_path: Path) -> None:
     for row in rows:
         assert list(row) == list(COLUMNS)
         assert isinstance(row["feasible"], bool) and isinstance(row["verified"], bool)
+        # What ran it, from the worker: limit (s), version, kernels, host, finish time (UTC).
+        assert row["time_limit_s"] == 3.0 and row["fleetplan_version"] == fleetplan.__version__
+        assert isinstance(row["kernels_compiled"], bool) and row["host"] == socket.gethostname()
+        assert datetime.fromisoformat(row["finished_at"]).utcoffset() == timedelta(0)
         assert row["error"] == "", row
         assert row["makespan"] > 0 and row["plan_time_s"] > 0
         assert row["sum_of_finish_times"] >= row["makespan"]
@@ -120,15 +135,16 @@ def test_resume_skips_done_rows_and_reruns_missing_ones(
     first = run_batch([suite / "lanes1"], out, seeds=(0, 1), scheduler=address, progress=False)
     assert len(first) == 2
     assert not [r for r in caplog.records if r.levelno >= logging.WARNING]
-    with caplog.at_level(logging.WARNING, logger="fleetplan"):
+    with caplog.at_level(logging.INFO, logger="fleetplan"):
         full = run_batch([suite], out, seeds=(0, 1), scheduler=address, progress=False)
-    # Kept rows are said aloud: the key holds no time limit, so a user must not miss them.
-    assert any("2 of 6 tasks already in" in r.getMessage() for r in caplog.records)
+    # Kept rows are said (at INFO: the key holds the time limit, so nothing is silently stale).
+    kept = [r for r in caplog.records if "2 of 6 tasks already in" in r.getMessage()]
+    assert kept and kept[0].levelno == logging.INFO
     assert len(full) == 6 and len(set(keys(full))) == 6
     on_disk = read_rows(out)
     assert len(on_disk) == 6 and set(keys(on_disk)) == set(keys(full))
     # The first run's rows were kept, not recomputed.
-    by_key = {(r["instance"], r["seed"], r["setting"]): r for r in on_disk}
+    by_key = dict(zip(keys(on_disk), on_disk))
     assert [by_key[k] for k in keys(first)] == first
     # Delete two rows and cut the last one in half, as a kill in mid-write would.
     lines = out.read_text(encoding="utf-8").splitlines(keepends=True)
@@ -192,6 +208,9 @@ def test_runaway_task_is_recorded_as_timeout(
 
     # Threads in this process, so the patched task function is the one the workers run.
     monkeypatch.setattr(runner, "run_task", sometimes_hangs)
+    # The first plan in a process loads numba's compiled kernels (about a second): do that
+    # before the clock starts, so only the runaway task can pass the 1 s timeout.
+    assert original(make_tasks([suite / "lanes1"])[0])["error"] == ""
     with distributed.LocalCluster(
         n_workers=1,
         threads_per_worker=2,
@@ -266,5 +285,186 @@ def test_cluster_options_are_checked_before_anything_runs(suite: Path, tmp_path:
         with pytest.raises(BatchError, match=message):
             run_batch([suite], out, progress=False, **kwargs)
     assert not out.exists()
-    with pytest.raises(BatchError, match="is a folder, expected a CSV file"):
+    with pytest.raises(BatchError, match="is a folder, expected a CSV or SQLite file"):
         run_batch([suite], tmp_path, progress=False)
+
+
+# -- results that travel: relative paths, the time-limit key, old files, the lock, SQLite -------
+NOWHERE = "tcp://127.0.0.1:1"  # a scheduler that is not there: a run that needs none is done
+
+
+def succeeded(rows: list[dict[str, Any]]) -> bool:
+    """Every row planned, and the independent verifier agreed (run_task verifies each plan)."""
+    return all(r["error"] == "" and r["feasible"] and r["verified"] for r in rows)
+
+
+def test_paths_relative_to_the_root_travel_with_the_results(
+    suite: Path, tmp_path: Path, cluster: Any
+) -> None:
+    out = tmp_path / "results.csv"
+    address = cluster.scheduler_address
+    rows = run_batch([suite], out, root=suite, time_limit=5, scheduler=address, progress=False)
+    instances = ["lanes1/one.yaml", "lanes2/twin.yaml", "lanes2/two.yaml"]
+    assert [r["instance"] for r in rows] == instances and succeeded(rows)
+    assert str(tmp_path) not in out.read_text(encoding="utf-8")  # no absolute path at all
+    # Move the instances and the results somewhere else, together.
+    moved = tmp_path / "elsewhere" / "copy"
+    moved.mkdir(parents=True)
+    shutil.move(suite, moved / "suite")
+    shutil.move(out, moved / "results.csv")
+    out, suite = moved / "results.csv", moved / "suite"
+    text = out.read_text(encoding="utf-8")
+    again = run_batch([suite], out, root=suite, time_limit=5, scheduler=NOWHERE, progress=False)
+    assert again == rows and out.read_text(encoding="utf-8") == text  # all found, none re-run
+    # Drop one row: only that task runs again, from the instance's new place.
+    lines = text.splitlines(keepends=True)
+    out.write_text("".join(x for x in lines if not x.startswith("lanes2/twin.yaml,")))
+    third = run_batch([suite], out, root=suite, time_limit=5, scheduler=address, progress=False)
+    assert [r["instance"] for r in third] == instances and succeeded(third)
+    assert [third[0], third[2]] == [rows[0], rows[2]] and third[1] != rows[1]
+    assert len(read_rows(out)) == 3
+
+
+def test_another_time_limit_makes_new_rows(
+    suite: Path, tmp_path: Path, cluster: Any, caplog: pytest.LogCaptureFixture
+) -> None:
+    out = tmp_path / "r.csv"
+    kwargs: dict[str, Any] = {"root": suite, "scheduler": cluster.scheduler_address}
+    five = run_batch([suite / "lanes1"], out, time_limit=5, progress=False, **kwargs)
+    six = run_batch([suite / "lanes1"], out, time_limit=6, progress=False, **kwargs)
+    scenario = run_batch([suite / "lanes1"], out, progress=False, **kwargs)  # the scenario's own
+    assert [r["time_limit_s"] for r in five + six + scenario] == [5.0, 6.0, None]
+    assert succeeded(five + six + scenario)
+    assert len(read_rows(out)) == 3 and len(set(keys(read_rows(out)))) == 3
+    assert not [r for r in caplog.records if r.levelno >= logging.WARNING]
+    # The same limit again: the stored row, nothing run.
+    again = run_batch([suite / "lanes1"], out, time_limit=6.0, root=suite, scheduler=NOWHERE)
+    assert again == six and len(read_rows(out)) == 3
+
+
+def test_an_older_csv_still_resumes(
+    suite: Path, tmp_path: Path, cluster: Any, caplog: pytest.LogCaptureFixture
+) -> None:
+    """A CSV of an older fleetplan: absolute paths, no time limit, no provenance columns."""
+    address = cluster.scheduler_address
+    new = run_batch([suite / "lanes1"], tmp_path / "new.csv", scheduler=address, progress=False)
+    old = tmp_path / "old.csv"
+    with old.open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh, lineterminator="\n")
+        writer.writerow(LEGACY_COLUMNS)
+        writer.writerows(
+            line[: len(LEGACY_COLUMNS)] for line in csv_lines(tmp_path / "new.csv")[1:]
+        )
+    (kept,) = read_rows(old)
+    assert kept["instance"] == new[0]["instance"] and kept["time_limit_s"] is None
+    assert kept["fleetplan_version"] is None and kept["host"] is None  # unknown
+    rows = run_batch([suite], old, root=suite, time_limit=5, scheduler=address, progress=False)
+    # The old row stands for its task (by absolute path, whatever the limit), with a warning.
+    assert rows[0] == kept and succeeded(rows)
+    assert "1 rows of" in caplog.text and "recorded no time limit" in caplog.text
+    assert [r["instance"] for r in rows[1:]] == ["lanes2/twin.yaml", "lanes2/two.yaml"]
+    assert [r["time_limit_s"] for r in rows[1:]] == [5.0, 5.0]
+    assert csv_lines(old)[0] == list(COLUMNS)  # brought up to date, its old row kept
+    assert sorted(read_rows(old), key=lambda r: r["instance"]) == rows  # in the order finished
+
+
+def test_a_second_batch_on_the_same_output_is_refused_at_once(suite: Path, tmp_path: Path) -> None:
+    out = tmp_path / "r.csv"
+    with BatchLock(out) as first:
+        since = first.holder.since
+        started = time.monotonic()
+        with pytest.raises(BatchError) as info:
+            run_batch([suite], out, scheduler=NOWHERE, progress=False)
+        assert time.monotonic() - started < 2.0
+    message = str(info.value)
+    assert f"{out}: another batch is writing to it: pid {os.getpid()}" in message
+    assert f"on {socket.gethostname()} since {since}" in message
+    assert not out.exists()  # the refused batch touched nothing
+
+
+def test_the_lock_is_removed_after_a_failure(
+    suite: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    out = tmp_path / "r.sqlite"
+
+    class Interrupted:
+        """A cluster connection that fails as Ctrl-C would, while the lock is held."""
+
+        def __init__(self, *args: Any) -> None:
+            pass
+
+        def __enter__(self) -> Any:
+            assert lock_path(out).exists()
+            raise KeyboardInterrupt
+
+        def __exit__(self, *exc: object) -> None:
+            pass
+
+    monkeypatch.setattr(runner, "Connection", Interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        run_batch([suite], out, scheduler=NOWHERE, progress=False)
+    assert not lock_path(out).exists() and read_rows(out) == []
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed -> ImportError
+    with pytest.raises(BatchError, match=r"fleetplan\[dask\]"):
+        run_batch([suite], out, progress=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.sqlite", "suite"]  # no lock left
+
+
+def test_sqlite_output_round_trip_resume_and_summary(
+    suite: Path, tmp_path: Path, cluster: Any
+) -> None:
+    out = tmp_path / "r.sqlite"
+    address = cluster.scheduler_address
+    kwargs: dict[str, Any] = {"seeds": (0, 1), "root": suite, "time_limit": 5, "progress": False}
+    rows = run_batch([suite], out, scheduler=address, **kwargs)
+    assert len(rows) == 6 and succeeded(rows)
+    assert sorted(read_rows(out), key=lambda r: keys([r])) == sorted(rows, key=lambda r: keys([r]))
+    # The same rows through a CSV come back equal, bit for bit.
+    with CsvStore(tmp_path / "r.csv") as csv_store:
+        for row in read_rows(out):
+            csv_store.write(row)
+    assert read_rows(tmp_path / "r.csv") == read_rows(out)
+    assert summarise(out) == summarise(tmp_path / "r.csv") == summarise_rows(rows)
+    assert summarise(out)[0]["set"] == "lanes1" and summarise(out)[0]["succeeded"] == 2
+    # Resume: nothing to do; then one row deleted runs again, and only that one.
+    assert run_batch([suite], out, scheduler=NOWHERE, **kwargs) == rows
+    with sqlite3.connect(out) as db:
+        db.execute(f"DELETE FROM {TABLE} WHERE instance = 'lanes2/two.yaml' AND seed = 1")
+    again = run_batch([suite], out, scheduler=address, **kwargs)
+    assert keys(again) == keys(rows) and succeeded(again)
+    assert again[:5] == rows[:5] and again[5]["finished_at"] > rows[5]["finished_at"]
+    assert len(read_rows(out)) == 6 and not lock_path(out).exists()
+
+
+def test_cli_batch_into_sqlite_and_its_summary(
+    suite: Path, tmp_path: Path, cluster: Any, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "r.db"
+    args = ["batch", str(suite), "--out", str(out), "--scheduler", cluster.scheduler_address]
+    assert main([*args, "--time-limit", "5"]) == 0
+    rows = read_rows(out)
+    assert len(rows) == 3 and succeeded(rows) and {r["time_limit_s"] for r in rows} == {5.0}
+    capsys.readouterr()
+    assert main(["summary", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "lanes1" in printed and "100% (2)" in printed
+
+
+def test_cli_batch_records_paths_relative_to_the_folder_given(
+    suite: Path, tmp_path: Path, cluster: Any
+) -> None:
+    out = tmp_path / "results.csv"
+    args = ["--out", str(out), "--scheduler", cluster.scheduler_address, "--time-limit", "5"]
+    assert main(["batch", str(suite), *args, "-q"]) == 0
+    instances = {"lanes1/one.yaml", "lanes2/twin.yaml", "lanes2/two.yaml"}
+    assert {r["instance"] for r in read_rows(out)} == instances
+    assert common_root([suite]) == suite.resolve()
+    moved = tmp_path / "moved"
+    moved.mkdir()
+    shutil.move(suite, moved / "suite")
+    shutil.move(out, moved / "results.csv")
+    text = (moved / "results.csv").read_text(encoding="utf-8")
+    args = ["--out", str(moved / "results.csv"), "--scheduler", NOWHERE, "--time-limit", "5"]
+    assert main(["batch", str(moved / "suite"), *args, "-q"]) == 0  # all kept: no cluster needed
+    assert main(["bench-suite", str(moved / "suite"), *args, "-q"]) == 0
+    assert (moved / "results.csv").read_text(encoding="utf-8") == text

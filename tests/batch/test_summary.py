@@ -138,3 +138,33 @@ def test_summary_cli_with_plot(tmp_path: Path, capsys: pytest.CaptureFixture[str
     printed = capsys.readouterr().out
     assert "50% (2)" in printed and "0% (0)" in printed
     assert main(["summary", str(tmp_path / "none.csv")]) == 2
+
+
+def test_groups_split_by_time_limit(tmp_path: Path) -> None:
+    rows = [row("a", k, True, 5.0 + k, 1.0, time_limit_s=10.0) for k in range(3)]
+    rows += [row("a", k, k == 0, 4.0, 2.0, time_limit_s=2.5) for k in range(2)]
+    rows += [row("a", 0, False, "", "")]  # no limit recorded (none given, or an older file)
+    path = tmp_path / "s.csv"
+    write_csv(path, rows)
+    summary = summarise(path)
+    assert [(s["time_limit_s"], s["tasks"], s["succeeded"]) for s in summary] == [
+        (None, 1, 0),
+        (2.5, 2, 1),
+        (10.0, 3, 3),
+    ]
+    assert summary[2]["makespan_median"] == 6.0
+    table = summary_table(summary)
+    assert [c.header for c in table.columns][:2] == ["set", "time limit s"]
+    assert list(table.columns[1].cells) == ["-", "2.5", "10"]
+    assert "time limit s" not in [c.header for c in summary_table(summary[1:2]).columns]
+
+
+def test_plot_labels_name_the_time_limit_when_it_varies(tmp_path: Path) -> None:
+    pytest.importorskip("matplotlib")
+    rows = read_rows_of(
+        tmp_path,
+        [row("a", 0, True, 5.0, 1.0, time_limit_s=2.5), row("a", 0, True, 4.0, 1.0)],
+    )
+    ax_rate, _, _ = plot_summary(rows)
+    labels = [t.get_text() for t in ax_rate.get_xticklabels()]
+    assert labels == ["a\nlimit - s", "a\nlimit 2.5 s"]

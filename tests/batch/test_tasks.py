@@ -3,14 +3,26 @@
 from __future__ import annotations
 
 import hashlib
+import socket
+from datetime import UTC, datetime, timedelta
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 import fleetplan
 from fleetplan.batch.inputs import BatchError
 from fleetplan.batch.store import COLUMNS
-from fleetplan.batch.tasks import Task, failed_row, make_tasks, one_line, run_task, set_names
+from fleetplan.batch.tasks import (
+    Task,
+    empty_row,
+    failed_row,
+    make_tasks,
+    one_line,
+    run_task,
+    set_names,
+)
+from fleetplan.kernels import compiled
 from fleetplan.model.result import load_result
 from fleetplan.model.scenario import Scenario
 
@@ -58,10 +70,34 @@ def test_task_order_keys_and_time_limits(suite: Path) -> None:
         ("two", 1),
         ("two", 0),
     ]
-    assert tasks[0].key == (tasks[0].instance, 1, "planner.time_limit=2")
+    assert tasks[0].key == (tasks[0].instance, 1, "planner.time_limit=2", None)
     assert tasks[0].overrides == (("time_limit", 2),) and tasks[0].known_time_limit == 2.0
-    assert make_tasks([suite / "lanes2"], time_limit=5)[0].known_time_limit == 5.0
+    limited = make_tasks([suite / "lanes2"], time_limit=5)[0]
+    assert limited.known_time_limit == 5.0 and limited.time_limit == 5.0
+    assert limited.key == (limited.instance, 0, "default", 5.0)  # the batch's limit is in the key
     assert make_tasks([suite / "lanes2"])[0].known_time_limit is None
+
+
+def test_instances_are_recorded_relative_to_the_root(suite: Path, tmp_path: Path) -> None:
+    tasks = make_tasks([suite], root=suite, time_limit=4)
+    assert [t.recorded_instance for t in tasks] == [
+        "lanes1/one.yaml",
+        "lanes2/twin.yaml",
+        "lanes2/two.yaml",
+    ]
+    assert all(Path(t.instance).is_absolute() for t in tasks)  # the worker still finds it
+    assert tasks[0].key == ("lanes1/one.yaml", 0, "default", 4.0)
+    # A row of a run without a root (absolute path) is found as well.
+    assert tasks[0].keys == (tasks[0].key, (tasks[0].instance, 0, "default", 4.0))
+    assert empty_row(tasks[0])["instance"] == "lanes1/one.yaml"
+    absolute = make_tasks([suite / "lanes1"])[0]
+    assert absolute.recorded_instance == absolute.instance and absolute.keys == (absolute.key,)
+    everywhere = make_tasks([suite / "lanes1"], root="/")[0]  # nothing shared but "/"
+    assert everywhere.recorded_instance == everywhere.instance
+    with pytest.raises(BatchError, match="is not inside it"):
+        make_tasks([suite], root=suite / "lanes1")
+    with pytest.raises(BatchError, match="not a folder"):
+        make_tasks([suite], root=suite / "lanes1" / "one.yaml")
 
 
 def test_set_names_relative_to_the_common_root(tmp_path: Path) -> None:
@@ -76,10 +112,26 @@ def test_result_path_hashes_the_setting(tmp_path: Path) -> None:
     assert Task("/x/one.yaml", "s", 3, "default").result_path is None
 
 
+def finished_utc(row: dict[str, Any]) -> datetime:
+    """The row's finish time, checked to be ISO 8601 in UTC."""
+    when = datetime.fromisoformat(row["finished_at"])
+    assert when.utcoffset() == timedelta(0), row["finished_at"]
+    return when
+
+
 def test_run_task_plans_verifies_and_writes(suite: Path, tmp_path: Path) -> None:
-    task = make_tasks([suite / "lanes2" / "two.yaml"], results_dir=tmp_path / "plans")[0]
+    task = make_tasks(
+        [suite / "lanes2" / "two.yaml"], results_dir=tmp_path / "plans", time_limit=20
+    )[0]
+    before = datetime.now(UTC)
     row = run_task(task)
     assert list(row) == list(COLUMNS)
+    # What ran it, with its types: the limit in s, the version, the kernels, host and time.
+    assert row["time_limit_s"] == 20.0 and type(row["time_limit_s"]) is float
+    assert row["fleetplan_version"] == fleetplan.__version__
+    assert row["kernels_compiled"] is (compiled() is not None)
+    assert row["host"] == socket.gethostname()
+    assert before <= finished_utc(row) <= datetime.now(UTC)
     assert row["error"] == "" and row["feasible"] and row["verified"], row
     assert row["agents"] == 2 and row["plan_time_s"] > 0
     # Both lanes are the 8 s trapezoid (see conftest), 4 m apart all the way.
@@ -100,7 +152,10 @@ def test_failing_tasks_are_rows_not_exceptions(suite: Path, tmp_path: Path) -> N
     assert row["feasible"] is False and row["agents"] is None and row["makespan"] is None
     # A setting the scenario refuses is an invalid scenario too (checked when it is applied).
     odd = Task(str(suite / "lanes1" / "one.yaml"), "s", 0, "x", overrides=(("particles", 1),))
-    assert run_task(odd)["error"] == "invalid scenario: planner.particles: must be >= 2"
+    odd_row = run_task(odd)
+    assert odd_row["error"] == "invalid scenario: planner.particles: must be >= 2"
+    assert odd_row["host"] == socket.gethostname() and odd_row["time_limit_s"] is None
+    assert isinstance(odd_row["kernels_compiled"], bool) and finished_utc(odd_row)
     # An unwritable result folder loses the file, not the row.
     blocker = tmp_path / "file"
     blocker.write_text("")
@@ -115,3 +170,6 @@ def test_failed_rows_are_one_short_line() -> None:
     assert row["error"] == one_line("lost\n" + "x" * 1000)
     assert "\n" not in row["error"] and len(row["error"]) == 500 and row["error"].endswith("...")
     assert row["instance"] == "/x/a.yaml" and row["feasible"] is False
+    # Lost or timed out: the worker is unknown; the version is the driver's.
+    assert row["host"] is None and row["kernels_compiled"] is None
+    assert row["fleetplan_version"] == fleetplan.__version__ and finished_utc(row)

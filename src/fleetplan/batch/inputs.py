@@ -20,6 +20,7 @@ __all__ = [
     "SCENARIO_SUFFIXES",
     "BatchError",
     "check_setting",
+    "common_root",
     "expand_paths",
     "natural_key",
     "parse_seeds",
@@ -65,6 +66,23 @@ def expand_paths(
         seen.add(resolved)
         out.append(resolved)
     return out
+
+
+def common_root(paths: Iterable[str | os.PathLike[str]]) -> Path | None:
+    """The folder the paths given on a command line share: a folder given counts as itself, a
+    file as its folder; None when they share only the file system's root (or nothing).
+
+    A batch records its instances relative to it (``run_batch(..., root=...)``), so a results
+    file moves with its instances: ``batch suite/`` records ``lanes1/one.yaml``.
+    """
+    folders = [str(p.resolve() if p.is_dir() else p.resolve().parent) for p in map(Path, paths)]
+    if not folders:
+        return None
+    try:
+        root = Path(os.path.commonpath(folders))
+    except ValueError:  # different drives
+        return None
+    return None if root == Path(root.anchor) else root
 
 
 def _scenario_files(folder: Path) -> list[Path]:

@@ -1,4 +1,6 @@
-"""The Dask driver: run every task of a batch not yet in its CSV, stream rows as they finish.
+"""The Dask driver: run every task of a batch not yet in its output (a CSV file or an SQLite
+database, see :mod:`~fleetplan.batch.store`), stream rows there as they finish, holding the
+output's lock (see :mod:`~fleetplan.batch.lock`) all the while.
 
 Tasks run on a ``distributed.LocalCluster`` (one single-threaded worker process per core by
 default) or on an existing scheduler. Dask is an optional dependency (``fleetplan[dask]``),
@@ -19,9 +21,11 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from fleetplan.batch.columns import Key
 from fleetplan.batch.inputs import BatchError
+from fleetplan.batch.lock import BatchLock
 from fleetplan.batch.progress import ProgressBar
-from fleetplan.batch.store import CsvAppender, Key, prepare_csv, read_rows, row_key
+from fleetplan.batch.store import RowStore, StoredRows, open_store
 from fleetplan.batch.tasks import Task, failed_row, make_tasks, run_task
 
 log = logging.getLogger(__name__)
@@ -49,45 +53,72 @@ def run_batch(
     results_dir: str | os.PathLike[str] | None = None,
     progress: bool = True,
     task_timeout: float | None = None,
+    root: str | os.PathLike[str] | None = None,
 ) -> list[dict[str, Any]]:
     """Run every (instance, seed, setting) not yet in ``out_csv``; returns the rows of all the
-    batch's tasks (those already in the CSV, read back, and the new ones), in task order.
+    batch's tasks (those already stored, read back, and the new ones), in task order.
 
-    ``settings`` are mappings ``{"planner.particles": 60}`` or strings
+    ``out_csv`` is a CSV file, or an SQLite database when its suffix is ``.sqlite``,
+    ``.sqlite3`` or ``.db``. ``settings`` are mappings ``{"planner.particles": 60}`` or strings
     ``"planner.particles=60,planner.method=joint"``. ``workers`` (default ``os.cpu_count()``)
     sizes a local cluster of single-threaded processes; ``scheduler`` (``tcp://host:port``)
-    uses a running cluster instead. ``time_limit`` (s) is passed to the planner.
-    ``task_timeout`` (s) abandons a task running that long (default ``3 x time limit + 30 s``
-    when a time limit is known, else never). ``progress`` shows a bar when stdout is a terminal.
-    Bad input raises :class:`BatchError` before anything runs.
+    uses a running cluster instead. ``time_limit`` (s) is passed to the planner and is part of
+    each row's key. ``task_timeout`` (s) abandons a task running that long (default
+    ``3 x time limit + 30 s`` when a time limit is known, else never). ``root`` (a folder
+    holding every instance) makes rows record instances relative to it, so the output can be
+    moved with them. ``progress`` shows a bar when stdout is a terminal.
+
+    Bad input raises :class:`BatchError` before anything runs, and so does an output that
+    another batch is writing (its lock names that process).
     """
     _check_cluster_options(workers, scheduler, task_timeout)
     tasks = make_tasks(
-        paths, seeds=seeds, settings=settings, time_limit=time_limit, results_dir=results_dir
+        paths,
+        seeds=seeds,
+        settings=settings,
+        time_limit=time_limit,
+        results_dir=results_dir,
+        root=root,
     )
     out = Path(out_csv)
     if out.is_dir():
-        raise BatchError(f"--out {out}: is a folder, expected a CSV file")
-    done = prepare_csv(out)
-    todo = [t for t in tasks if t.key not in done]
-    if len(todo) < len(tasks):
-        # A warning, not info: the key is (instance, seed, setting) only, so a run with another
-        # --time-limit or code version would otherwise reuse old rows without a word.
-        log.warning(
-            "%d of %d tasks already in %s are kept, not run again (delete their rows, or use "
-            "another --out, to run them again); running %d",
-            len(tasks) - len(todo),
-            len(tasks),
-            out,
-            len(todo),
-        )
+        raise BatchError(f"--out {out}: is a folder, expected a CSV or SQLite file")
     new_rows: dict[Key, dict[str, Any]] = {}
-    if todo:
-        distributed_module()  # a clear error before any cluster starts
-        with Connection(workers, scheduler) as (client, owned):
-            _run_on(client, owned, todo, out, new_rows, progress, task_timeout)
-    old = {row_key(r): r for r in read_rows(out)} if len(todo) < len(tasks) else {}
-    return [new_rows.get(t.key) or old[t.key] for t in tasks if t.key in new_rows or t.key in old]
+    with BatchLock(out), open_store(out) as sink:
+        stored = StoredRows(sink.rows)
+        todo = [t for t in tasks if stored.find(*t.keys) is None]
+        _say_kept(out, tasks, todo, stored)
+        if todo:
+            distributed_module()  # a clear error before any cluster starts
+            with Connection(workers, scheduler) as (client, owned):
+                _run_on(client, owned, todo, sink, new_rows, progress, task_timeout)
+    rows = [new_rows.get(t.key) or stored.find(*t.keys) for t in tasks]
+    return [dict(r) for r in rows if r is not None]
+
+
+def _say_kept(out: Path, tasks: list[Task], todo: list[Task], stored: StoredRows) -> None:
+    """Log the tasks kept from an earlier run; warn of those kept without a known time limit."""
+    if len(todo) == len(tasks):
+        return
+    log.info(
+        "%d of %d tasks already in %s are kept, not run again (delete their rows, or use "
+        "another --out, to run them again); running %d",
+        len(tasks) - len(todo),
+        len(tasks),
+        out,
+        len(todo),
+    )
+    unknown = sum(
+        1 for t in tasks if all(k not in stored.by_key for k in t.keys) and stored.find(*t.keys)
+    )
+    if unknown:
+        log.warning(
+            "%d rows of %s were written by an older fleetplan, which recorded no time limit; "
+            "they are kept for this batch's time limit (%s) too (delete them to run again)",
+            unknown,
+            out,
+            "the scenarios' own" if tasks[0].time_limit is None else f"{tasks[0].time_limit:g} s",
+        )
 
 
 def _check_cluster_options(
@@ -184,20 +215,20 @@ def _run_on(
     client: Any,
     owned: bool,
     todo: list[Task],
-    out: Path,
+    sink: RowStore,
     rows: dict[Key, dict[str, Any]],
     progress: bool,
     task_timeout: float | None,
 ) -> None:
-    """Submit ``todo`` at most one per worker thread, stream rows to ``out`` as they finish."""
+    """Submit ``todo`` at most one per worker thread, stream rows to ``sink`` as they finish."""
     distributed = distributed_module()
     queue = list(reversed(todo))  # pop() from the end keeps task order
     running: Running = {}
-    with ProgressBar(len(todo), progress) as bar, CsvAppender(out) as sink:
+    with ProgressBar(len(todo), progress) as bar:
 
         def record(task: Task, row: dict[str, Any]) -> None:
             rows[task.key] = row
-            sink.write(row)  # flushed: a kill loses no finished row
+            sink.write(row)  # flushed or committed: a kill loses no finished row
             bar.advance(bool(row["error"]))
 
         while queue or running:

@@ -1,145 +1,78 @@
-"""The batch CSV: one row per task, appended and flushed as tasks finish, read back with types.
+"""Where a batch's rows go: a CSV file, or an SQLite database when the output's suffix is
+``.sqlite``, ``.sqlite3`` or ``.db``; both hold the same columns and resume the same way.
 
-A row's key is (instance, seed, setting); a batch run again skips every key already in its CSV.
-A last line without its newline is a row cut off by a kill: it is removed, and its task runs
-again.
+A row's key is (instance, seed, setting, time_limit_s): a batch run again skips every task whose
+key is already stored, failed rows included (delete a row to run it again), and a run with
+another time limit makes new rows. A row written before fleetplan recorded time limits (no
+``fleetplan_version``) stands for its task whatever the time limit, as it did then; a stored
+absolute instance path (a batch run without a root folder) also matches the task of that file.
 """
 
 from __future__ import annotations
 
-import csv
-import logging
 import os
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any, Self
+from typing import Any
 
-from fleetplan.batch.inputs import BatchError
+from fleetplan.batch.columns import COLUMNS, Key, row_key, time_limit_unknown
+from fleetplan.batch.csvfile import CsvStore, read_csv
+from fleetplan.batch.database import DATABASE_SUFFIXES, DatabaseStore, read_database
 
-log = logging.getLogger(__name__)
+#: An open store: ``.rows`` (the rows there when it was opened) and ``.write(row)``.
+RowStore = CsvStore | DatabaseStore
 
-__all__ = ["COLUMNS", "CsvAppender", "Key", "prepare_csv", "read_rows", "row_key"]
-
-COLUMNS: tuple[str, ...] = (
-    "instance",
-    "set",
-    "seed",
-    "setting",
-    "agents",
-    "feasible",
-    "verified",
-    "makespan",
-    "sum_of_finish_times",
-    "plan_time_s",
-    "closest_approach",
-    "error",
-)
-_INT_COLUMNS = ("seed", "agents")
-_BOOL_COLUMNS = ("feasible", "verified")
-_FLOAT_COLUMNS = ("makespan", "sum_of_finish_times", "plan_time_s", "closest_approach")
-
-Key = tuple[str, int, str]  # (instance, seed, setting)
+__all__ = [
+    "COLUMNS",
+    "DATABASE_SUFFIXES",
+    "Key",
+    "RowStore",
+    "StoredRows",
+    "is_database",
+    "open_store",
+    "read_rows",
+    "row_key",
+]
 
 
-def row_key(row: Mapping[str, Any]) -> Key:
-    """The (instance, seed, setting) a row belongs to."""
-    return (str(row["instance"]), int(row["seed"]), str(row["setting"]))
+def is_database(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` names an SQLite database (by its suffix) rather than a CSV file."""
+    return Path(path).suffix.lower() in DATABASE_SUFFIXES
 
 
-def prepare_csv(path: Path) -> set[Key]:
-    """Create ``path`` with the header, or check an existing one; returns the keys it holds.
-
-    A last line without its newline is a row cut off by a kill: it is removed, and its task
-    runs again.
-    """
-    if not path.exists() or path.stat().st_size == 0:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with path.open("w", newline="", encoding="utf-8") as fh:
-            csv.writer(fh, lineterminator="\n").writerow(COLUMNS)
-        return set()
-    with path.open("rb+") as fh:
-        data = fh.read()
-        if not data.endswith(b"\n"):
-            cut = data.rfind(b"\n") + 1
-            if cut == 0:
-                raise BatchError(f"{path}: not a fleetplan batch CSV (no complete header line)")
-            fh.truncate(cut)
-            log.warning("%s: removed an incomplete last row", path)
-    return {row_key(row) for row in read_rows(path)}
+def open_store(path: str | os.PathLike[str]) -> RowStore:
+    """The store of ``path``, by its suffix; open it with ``with`` (then ``.rows`` holds the
+    rows already there, and ``.write(row)`` adds one, on disk at once)."""
+    target = Path(path)
+    return DatabaseStore(target) if is_database(target) else CsvStore(target)
 
 
-class CsvAppender:
-    """Appends rows to the batch CSV, flushing each so that a kill loses nothing written."""
-
-    def __init__(self, path: Path) -> None:
-        self.path = path
-
-    def __enter__(self) -> Self:
-        self.fh = self.path.open("a", newline="", encoding="utf-8")
-        self.writer = csv.writer(self.fh, lineterminator="\n")
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.fh.close()
-
-    def write(self, row: Mapping[str, Any]) -> None:
-        self.writer.writerow([_cell(row.get(c)) for c in COLUMNS])
-        self.fh.flush()
+def read_rows(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
+    """The rows of a batch CSV or database, with their types back (int, bool, float, None for
+    empty or unknown); every row has every column of :data:`COLUMNS`."""
+    return read_database(path) if is_database(path) else read_csv(path)
 
 
-def _cell(value: Any) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return repr(value)  # round-trips exactly
-    return str(value)
+class StoredRows:
+    """The rows already stored, found by task key (the last row of a key counts)."""
 
+    def __init__(self, rows: Iterable[Mapping[str, Any]]) -> None:
+        self.by_key: dict[Key, Mapping[str, Any]] = {}
+        # Rows without a recorded time limit, by (instance, seed, setting).
+        self.any_limit: dict[tuple[str, int, str], Mapping[str, Any]] = {}
+        for row in rows:
+            key = row_key(row)
+            self.by_key[key] = row
+            if time_limit_unknown(row):
+                self.any_limit[key[:3]] = row
 
-def read_rows(csv_path: str | os.PathLike[str]) -> list[dict[str, Any]]:
-    """The rows of a batch CSV with their types back (int, bool, float, None for empty)."""
-    path = Path(csv_path)
-    try:
-        with path.open(newline="", encoding="utf-8") as fh:
-            reader = csv.DictReader(fh)
-            if tuple(reader.fieldnames or ()) != COLUMNS:
-                raise BatchError(
-                    f"{path}: not a fleetplan batch CSV (expected columns {', '.join(COLUMNS)})"
-                )
-            rows = []
-            for line, raw in enumerate(reader, start=2):
-                try:
-                    rows.append(_typed(raw))
-                except (TypeError, ValueError):
-                    raise BatchError(f"{path}: line {line}: malformed row") from None
-            return rows
-    except FileNotFoundError:
-        raise BatchError(f"{path}: no such file") from None
-    except UnicodeDecodeError:
-        raise BatchError(f"{path}: not UTF-8 text") from None
-
-
-def _typed(raw: Mapping[str, str | None]) -> dict[str, Any]:
-    row: dict[str, Any] = {}
-    for column in COLUMNS:
-        text = raw.get(column)
-        if text is None:
-            raise ValueError(column)
-        row[column] = _value(column, text)
-    if row["seed"] is None:
-        raise ValueError("seed")
-    return row
-
-
-def _value(column: str, text: str) -> Any:
-    """One cell with its type back; ``ValueError`` for a cell that is not of its type."""
-    if column in _INT_COLUMNS:
-        return int(text) if text else None
-    if column in _BOOL_COLUMNS:
-        if text not in ("true", "false"):
-            raise ValueError(column)
-        return text == "true"
-    if column in _FLOAT_COLUMNS:
-        return float(text) if text else None
-    return text
+    def find(self, *keys: Key) -> Mapping[str, Any] | None:
+        """The stored row of the first of ``keys`` (a task's, as recorded and by absolute
+        path) that has one, else None."""
+        for key in keys:
+            row = self.by_key.get(key)
+            if row is None:
+                row = self.any_limit.get(key[:3])
+            if row is not None:
+                return row
+        return None

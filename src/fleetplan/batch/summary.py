@@ -1,5 +1,7 @@
-"""Summaries of a batch per (set, setting): success rate, errors, makespan and plan-time
-quantiles, as numbers, as a rich table, and as a figure (matplotlib, imported only to draw)."""
+"""Summaries of a batch per (set, setting, time limit): success rate, errors, makespan and
+plan-time quantiles, as numbers, as a rich table, and as a figure (matplotlib, imported only to
+draw). A batch CSV and a batch database read the same (:func:`fleetplan.batch.store.read_rows`).
+"""
 
 from __future__ import annotations
 
@@ -26,23 +28,34 @@ Row = Mapping[str, Any]
 
 
 def summarise(csv_path: str | os.PathLike[str]) -> list[dict[str, Any]]:
-    """:func:`summarise_rows` of a batch CSV."""
+    """:func:`summarise_rows` of a batch CSV or database."""
     return summarise_rows(read_rows(csv_path))
 
 
 def summarise_rows(rows: Iterable[Row]) -> list[dict[str, Any]]:
-    """Per (set, setting): ``tasks``, ``succeeded`` (feasible and verified), ``success_rate``,
-    ``errors``, and the median and 90th percentile of ``makespan`` (s, successful tasks) and
-    ``plan_time`` (s, tasks that planned); NaN where there is nothing to take them of.
+    """Per (set, setting, time_limit_s): ``tasks``, ``succeeded`` (feasible and verified),
+    ``success_rate``, ``errors``, and the median and 90th percentile of ``makespan`` (s,
+    successful tasks) and ``plan_time`` (s, tasks that planned); NaN where there is nothing to
+    take them of.
 
     A key listed more than once counts once (its last row). Sets come in natural order
-    (agents5 before agents10).
+    (agents5 before agents10), then settings, then time limits (none or unknown first).
     """
-    groups: dict[tuple[str, str], list[Row]] = {}
+    groups: dict[tuple[str, str, float | None], list[Row]] = {}
     for row in _latest(rows):
-        groups.setdefault((str(row["set"]), str(row["setting"])), []).append(row)
-    ordered = sorted(groups.items(), key=lambda kv: (natural_key(kv[0][0]), kv[0][1]))
-    return [_group_summary(set_name, setting, members) for (set_name, setting), members in ordered]
+        groups.setdefault(_group_of(row), []).append(row)
+    ordered = sorted(groups.items(), key=lambda kv: _group_order(kv[0]))
+    return [_group_summary(group, members) for group, members in ordered]
+
+
+def _group_of(row: Row) -> tuple[str, str, float | None]:
+    limit = row.get("time_limit_s")
+    return (str(row["set"]), str(row["setting"]), None if limit is None else float(limit))
+
+
+def _group_order(group: tuple[str, str, float | None]) -> tuple[Any, ...]:
+    set_name, setting, limit = group
+    return (natural_key(set_name), setting, limit is not None, limit or 0.0)
 
 
 def _latest(rows: Iterable[Row]) -> list[Row]:
@@ -54,13 +67,15 @@ def _succeeded(row: Row) -> bool:
     return bool(row["feasible"] and row["verified"])
 
 
-def _group_summary(set_name: str, setting: str, members: Sequence[Row]) -> dict[str, Any]:
+def _group_summary(group: tuple[str, str, float | None], members: Sequence[Row]) -> dict[str, Any]:
     good = [r for r in members if _succeeded(r)]
     makespans = [float(r["makespan"]) for r in good if r["makespan"] is not None]
     times = [float(r["plan_time_s"]) for r in members if r["plan_time_s"] is not None]
+    set_name, setting, limit = group
     return {
         "set": set_name,
         "setting": setting,
+        "time_limit_s": limit,
         "tasks": len(members),
         "succeeded": len(good),
         "success_rate": len(good) / len(members),
@@ -73,17 +88,21 @@ def _group_summary(set_name: str, setting: str, members: Sequence[Row]) -> dict[
 
 
 def summary_table(summary: Sequence[Mapping[str, Any]], title: str | None = None) -> Any:
-    """A rich Table of :func:`summarise_rows` output; the setting column only when it varies.
+    """A rich Table of :func:`summarise_rows` output; the setting and time limit columns only
+    when they vary.
 
     Medians and 90th percentiles share a cell (``median / p90``) so the table fits 80 columns.
     """
     from rich.table import Table
 
     show_setting = len({s["setting"] for s in summary}) > 1
+    show_limit = len({s.get("time_limit_s") for s in summary}) > 1
     table = Table(title=title, caption="success: feasible and verified")
     table.add_column("set", overflow="fold")
     if show_setting:
         table.add_column("setting", overflow="fold")
+    if show_limit:
+        table.add_column("time limit s", justify="right", no_wrap=True)
     for name in (
         "tasks",
         "success",
@@ -94,6 +113,7 @@ def summary_table(summary: Sequence[Mapping[str, Any]], title: str | None = None
         table.add_column(name, justify="right", no_wrap=True)
     for s in summary:
         cells = [str(s["set"])] + ([str(s["setting"])] if show_setting else [])
+        cells += [_limit_text(s.get("time_limit_s"))] if show_limit else []
         cells += [
             str(s["tasks"]),
             f"{s['success_rate']:.0%} ({s['succeeded']})",
@@ -132,23 +152,35 @@ def plot_summary(rows: Sequence[Row], axes: Sequence[Any] | None = None) -> Sequ
             ax.ticklabel_format(axis="y", style="plain", useOffset=False)
         ax.set_ylabel(label)
         ax.set_title(label.split(" (")[0].removesuffix(" of successful tasks"))
-    labels = [
-        s["set"] if s["setting"] == DEFAULT_SETTING else f"{s['set']}\n{s['setting']}"
-        for s in summary
-    ]
+    labels = _labels(summary)
     for ax in axes:
         ax.set_xticks(positions, labels, rotation=45, ha="right", fontsize="small")
         ax.set_xlim(0.4, len(summary) + 0.6)
     return axes
 
 
+def _labels(summary: Sequence[Mapping[str, Any]]) -> list[str]:
+    """One tick label per group: the set, and the setting and time limit when they say more."""
+    show_limit = len({s.get("time_limit_s") for s in summary}) > 1
+    labels = []
+    for s in summary:
+        lines = [str(s["set"])]
+        if s["setting"] != DEFAULT_SETTING:
+            lines.append(str(s["setting"]))
+        if show_limit:
+            lines.append(f"limit {_limit_text(s.get('time_limit_s'))} s")
+        labels.append("\n".join(lines))
+    return labels
+
+
 def _values(rows: Iterable[Row], group: Mapping[str, Any], column: str, only_good: bool) -> list:
-    """The finite values of ``column`` in one (set, setting) group (successful rows only)."""
+    """The finite values of ``column`` in one (set, setting, time limit) group (successful rows
+    only)."""
+    key = (group["set"], group["setting"], group.get("time_limit_s"))
     return [
         float(r[column])
         for r in rows
-        if r["set"] == group["set"]
-        and r["setting"] == group["setting"]
+        if _group_of(r) == key
         and r[column] is not None
         and math.isfinite(float(r[column]))
         and (not only_good or _succeeded(r))
@@ -156,7 +188,8 @@ def _values(rows: Iterable[Row], group: Mapping[str, Any], column: str, only_goo
 
 
 def save_summary_plot(csv_path: str | os.PathLike[str], png: str | os.PathLike[str]) -> Path:
-    """:func:`plot_summary` of a batch CSV, saved as a PNG (atomically); returns the path."""
+    """:func:`plot_summary` of a batch CSV or database, saved as a PNG (atomically); returns
+    the path."""
     rows = read_rows(csv_path)
     if not rows:
         raise BatchError(f"{csv_path}: no rows to plot")
@@ -177,6 +210,11 @@ def quantile(values: Sequence[float], q: float) -> float:
     lo = math.floor(pos)
     hi = min(lo + 1, len(finite) - 1)
     return finite[lo] + (finite[hi] - finite[lo]) * (pos - lo)
+
+
+def _limit_text(limit: float | None) -> str:
+    """A time limit in a table: ``"-"`` for none (the scenarios' own) or unknown."""
+    return "-" if limit is None else f"{limit:g}"
 
 
 def _num(value: float) -> str:

@@ -1,7 +1,9 @@
 """Tasks: one (instance, seed, setting) each, and what running one on a worker returns (a row).
 
 :func:`run_task` never raises: a scenario that does not load, a planner or verifier failure and
-an unwritable result file all end up in the row's ``error`` column.
+an unwritable result file all end up in the row's ``error`` column. Each row also says what ran
+it: the time limit of the batch, the fleetplan version, whether the kernels were compiled and
+the host (of the worker), and when it finished (UTC, ISO 8601).
 """
 
 from __future__ import annotations
@@ -9,12 +11,16 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import socket
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from fleetplan import __version__
+from fleetplan.batch.columns import Key
 from fleetplan.batch.inputs import (
     BatchError,
     check_setting,
@@ -22,17 +28,28 @@ from fleetplan.batch.inputs import (
     parse_setting,
     setting_string,
 )
-from fleetplan.batch.store import Key
+from fleetplan.kernels import compiled
 from fleetplan.model.scenario import Scenario, ScenarioError
 from fleetplan.planner import plan
 from fleetplan.verification.judge import verify
 
-__all__ = ["Task", "empty_row", "failed_row", "make_tasks", "run_task", "set_names"]
+__all__ = [
+    "Task",
+    "check_root",
+    "empty_row",
+    "failed_row",
+    "make_tasks",
+    "run_task",
+    "set_names",
+    "utc_now",
+    "worker_provenance",
+]
 
 
 @dataclass(frozen=True)
 class Task:
-    """One planning run. ``overrides`` are :class:`PlannerConfig` field names and values."""
+    """One planning run. ``overrides`` are :class:`PlannerConfig` field names and values;
+    ``root`` is the folder the row records ``instance`` relative to (None: absolute)."""
 
     instance: str  # absolute path
     set: str
@@ -41,10 +58,26 @@ class Task:
     overrides: tuple[tuple[str, Any], ...] = ()
     time_limit: float | None = None  # s; None: the scenario's planner.time_limit
     results_dir: str | None = None
+    root: str | None = None
+
+    @property
+    def recorded_instance(self) -> str:
+        """The instance as its row records it: relative to ``root`` (``/``-separated), or the
+        absolute path when there is no root."""
+        if self.root is None:
+            return self.instance
+        return Path(self.instance).relative_to(self.root).as_posix()
 
     @property
     def key(self) -> Key:
-        return (self.instance, self.seed, self.setting)
+        """(recorded instance, seed, setting, time limit): what a stored row is found by."""
+        return (self.recorded_instance, self.seed, self.setting, self.time_limit)
+
+    @property
+    def keys(self) -> tuple[Key, ...]:
+        """:attr:`key`, and the same with the absolute path (rows of a run without a root)."""
+        absolute = (self.instance, self.seed, self.setting, self.time_limit)
+        return (self.key,) if absolute == self.key else (self.key, absolute)
 
     @property
     def known_time_limit(self) -> float | None:
@@ -70,8 +103,13 @@ def make_tasks(
     settings: Sequence[Mapping[str, Any] | str] = ({},),
     time_limit: float | None = None,
     results_dir: str | os.PathLike[str] | None = None,
+    root: str | os.PathLike[str] | None = None,
 ) -> list[Task]:
-    """Every (instance, setting, seed) of the batch, instance-major; inputs are checked here."""
+    """Every (instance, setting, seed) of the batch, instance-major; inputs are checked here.
+
+    With ``root`` (a folder holding every instance, e.g. the folder given on the command line)
+    rows record instances relative to it, so a results file moves with its instances.
+    """
     if time_limit is not None and not (
         isinstance(time_limit, (int, float)) and math.isfinite(time_limit) and time_limit > 0
     ):
@@ -88,6 +126,7 @@ def make_tasks(
         )
     sets = set_names(instances)
     out_dir = None if results_dir is None else str(Path(results_dir).resolve())
+    root_dir = None if root is None else check_root(root, instances)
     return [
         Task(
             instance=str(path),
@@ -97,11 +136,26 @@ def make_tasks(
             overrides=tuple((k.partition(".")[2], v) for k, v in sorted(setting.items())),
             time_limit=None if time_limit is None else float(time_limit),
             results_dir=out_dir,
+            root=None if root_dir is None else str(root_dir),
         )
         for path in instances
         for text, setting in by_string.items()
         for seed in seed_list
     ]
+
+
+def check_root(root: str | os.PathLike[str], instances: Sequence[Path]) -> Path | None:
+    """``root`` resolved, once it is known to be a folder holding every instance; None for the
+    file system's root (paths that share nothing more are recorded absolute)."""
+    folder = Path(root).resolve()
+    if not folder.is_dir():
+        raise BatchError(f"root {root}: not a folder")
+    for path in instances:
+        if not path.is_relative_to(folder):
+            raise BatchError(
+                f"root {root}: {path} is not inside it (a symbolic link out of the folder?)"
+            )
+    return None if folder == Path(folder.anchor) else folder
 
 
 def set_names(instances: Sequence[Path]) -> dict[Path, str]:
@@ -126,11 +180,32 @@ def run_task(task: Task) -> dict[str, Any]:
                 scenario = scenario.with_planner(**dict(task.overrides))
         except ScenarioError as exc:
             row["error"] = f"invalid scenario: {exc}"
-            return row
-        _plan_into(row, task, scenario)
+        else:
+            _plan_into(row, task, scenario)
     except Exception as exc:  # noqa: BLE001 - one broken task must not stop the batch
         row["error"] = one_line(f"{type(exc).__name__}: {exc}")
+    row.update(worker_provenance())
     return row
+
+
+def worker_provenance() -> dict[str, Any]:
+    """What the worker running a task says about itself: fleetplan version, whether the
+    kernels are compiled, host, and the finish time (UTC, ISO 8601)."""
+    try:
+        kernels = compiled() is not None
+    except Exception:  # noqa: BLE001 - numba present but broken: the planner fell back too
+        kernels = False
+    return {
+        "fleetplan_version": __version__,
+        "kernels_compiled": kernels,
+        "host": socket.gethostname(),
+        "finished_at": utc_now(),
+    }
+
+
+def utc_now() -> str:
+    """Now, UTC, ISO 8601 to the millisecond: ``2026-12-16T19:47:25.123+00:00``."""
+    return datetime.now(UTC).isoformat(timespec="milliseconds")
 
 
 def _plan_into(row: dict[str, Any], task: Task, scenario: Scenario) -> None:
@@ -162,9 +237,10 @@ def _plan_into(row: dict[str, Any], task: Task, scenario: Scenario) -> None:
 
 
 def empty_row(task: Task) -> dict[str, Any]:
-    """The row of a task that has not run (yet): its key, nothing planned, no error."""
+    """The row of a task that has not run (yet): its key, nothing planned, no error, nothing
+    known of the worker."""
     return {
-        "instance": task.instance,
+        "instance": task.recorded_instance,
         "set": task.set,
         "seed": task.seed,
         "setting": task.setting,
@@ -176,13 +252,20 @@ def empty_row(task: Task) -> dict[str, Any]:
         "plan_time_s": None,
         "closest_approach": None,
         "error": "",
+        "time_limit_s": task.time_limit,
+        "fleetplan_version": __version__,
+        "kernels_compiled": None,
+        "host": None,
+        "finished_at": None,
     }
 
 
 def failed_row(task: Task, reason: str) -> dict[str, Any]:
-    """The row of a task that failed outside the task itself (lost, timed out)."""
+    """The row of a task that failed outside the task itself (lost, timed out): the worker is
+    unknown; the version is the driver's, the finish time when the failure was seen."""
     row = empty_row(task)
     row["error"] = one_line(reason)
+    row["finished_at"] = utc_now()
     return row
 
 
