@@ -13,18 +13,23 @@ import pytest
 import shapely
 
 import fleetplan
+from fleetplan.geometry.bezier import CubicBezier
 from fleetplan.geometry.encoding import VehicleEncoding
 from fleetplan.geometry.obstacles import ObstacleField, segment_point_distance
 from fleetplan.model.scenario import Scenario
 from fleetplan.routing.via import (
+    BOXED_TRAVEL_M,
+    CAR_CLEARANCE,
     MARGIN_M,
     boxed_in,
     candidate_encodings,
+    free_travel,
     head_on_vehicles,
     initial_encodings,
     keep_right_encoding,
     router_for,
     segments_clear_of_circles,
+    straight_line,
 )
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "examples" / "scenarios"
@@ -174,6 +179,110 @@ def test_boxed_in_only_for_cars_in_a_pocket() -> None:
     no_turn = {k: v for k, v in CAR_LIMITS.items() if k != "curvature_max"}
     sc = Scenario.from_dict({**doc, "limits": no_turn})
     assert boxed_in(sc.vehicles, _limits(sc), _field(sc)) == {}
+
+
+#: Issue 19, defect 11: a straight drive across a 20 m yard, its goal 0.6 m short of the wall
+#: ahead (19 + 0.4 from the wall at 20).
+YARD = {
+    "name": "yard",
+    "workspace": [0, 0, 20, 20],
+    "limits": {"v_max": 2, "a_t_max": 2, "a_r_max": 2, "curvature_max": 0.5},
+    "vehicles": [{"id": "a", "start": [1, 10, 0], "goal": [19, 10, 0], "radius": 0.4}],
+}
+
+
+def test_a_goal_is_measured_the_way_it_is_entered(caplog: pytest.LogCaptureFixture) -> None:
+    """A goal reached forwards needs room behind it, not ahead: the wall 0.6 m in front of the
+    yard's goal (20 - 19 - 0.4) is what the old measure saw, and is no pocket; the arcs into
+    the goal, traced back, run clear for the whole reach. The plan (straight, 18 m from rest
+    to rest at 2 m/s and 2 m/s^2: 18 / 2 + 2 / 2 = 10 s) comes without a warning."""
+    sc = Scenario.from_dict(YARD)
+    field, goal = _field(sc), np.array(sc.vehicles[0].goal, dtype=float)
+    ahead = free_travel(goal, 0.4, 0.5, field, allow_reverse=False)
+    assert ahead == pytest.approx(0.6, abs=0.026)  # straight ahead is the shortest way out
+    assert free_travel(goal, 0.4, 0.5, field, allow_reverse=False, arriving=True) == 2.0
+    assert boxed_in(sc.vehicles, _limits(sc), field) == {}
+    with caplog.at_level("WARNING", logger="fleetplan"):
+        p = fleetplan.plan(sc, seed=0)
+    assert p.feasible and fleetplan.verify(sc, p).ok
+    assert p.makespan == pytest.approx(10.0, abs=1e-3)
+    assert not [r for r in caplog.records if "boxed in" in r.getMessage()]
+
+
+def test_a_goal_backed_against_a_wall_is_boxed_in() -> None:
+    """The same vehicle entering a goal 1 m from the wall behind it (forwards only): every
+    arc into it, traced back, meets the wall after about 0.6 m (straight back 1 - 0.4; along
+    the tightest arc of radius 2, 2 asin(0.6 / 2) = 0.609 m); with reverse gear it may back out
+    of it the other way (and back in), so it is free."""
+    doc = {**YARD, "vehicles": [{**YARD["vehicles"][0], "start": [10, 10, 0], "goal": [1, 10, 0]}]}
+    sc = Scenario.from_dict(doc)
+    out = boxed_in(sc.vehicles, _limits(sc), _field(sc))
+    assert set(out) == {"a"} and set(out["a"]) == {"goal"}
+    assert out["a"]["goal"] == pytest.approx(2 * np.arcsin(0.3), abs=0.026)
+    assert out["a"]["goal"] < BOXED_TRAVEL_M
+    rev = Scenario.from_dict({**doc, "limits": {**YARD["limits"], "allow_reverse": True}})
+    assert boxed_in(rev.vehicles, _limits(rev), _field(rev)) == {}
+
+
+# -- straight lines need no car route -------------------------------------------------------------
+def test_a_straight_line_within_the_tolerance_keeps_the_curvature_limit() -> None:
+    """Headings up to the tolerance min(0.05, curvature_max * chord / 8) off the chord: the
+    cubic with (d1, d2) a third of the chord bends by at most (4 a + 2 b) / chord, 3/4 of
+    curvature_max; beyond the tolerance the line is not taken for a car route."""
+    field = ObstacleField()
+    for chord, kappa in ((1.0, 1 / 3), (3.0, 0.5), (12.0, 0.5)):
+        tol = min(0.05, kappa * chord / 8)
+        start, goal = np.array([0.0, 0.0, 0.0]), np.array([chord, 0.0, 0.0])
+        u = np.linspace(0.0, 1.0, 401)
+        for a, b in ((tol, tol), (tol, -tol), (-tol, tol)):
+            s, g = start + [0, 0, a], goal + [0, 0, b]
+            assert straight_line(s, g, 0.3, kappa, field)
+            bend = np.abs(CubicBezier.from_poses(s, g, chord / 3, chord / 3).curvature(u)).max()
+            assert bend <= 0.76 * kappa
+        assert not straight_line(start + [0, 0, 1.01 * tol], goal, 0.3, kappa, field)
+
+
+def test_a_straight_line_keeps_the_car_clearance() -> None:
+    """A circle beside the line: the line is a car's route while it keeps the car routes'
+    clearance (radius + CAR_CLEARANCE from the circle's edge), not closer."""
+    start, goal = np.array([0.0, 0.0, 0.0]), np.array([10.0, 0.0, 0.0])
+    for gap, ok in ((0.5 + CAR_CLEARANCE + 1e-6, True), (0.5 + CAR_CLEARANCE - 1e-3, False)):
+        field = ObstacleField(np.array([[5.0, 1.0 + gap]]), np.array([1.0]))
+        assert straight_line(start, goal, 0.5, 0.5, field) is ok
+
+
+def test_head_on_cars_keep_right_as_without_a_turning_radius() -> None:
+    """Issue 19, defect 10: two cars head-on on lanes 0.5 m apart (separation 1 m). The car
+    route of a straight drive is that straight line, which cannot pass the other car; it is not
+    offered, so each car's only forward route shape is its keep-right route, as it is without
+    curvature_max. A car that must turn still gets its car route."""
+    lim = {"v_max": 2, "a_t_max": 2, "a_r_max": 2, "curvature_max": 0.5}
+    sc = Scenario.from_dict(
+        {
+            "name": "passing",
+            "limits": lim,
+            "min_separation": 1.0,
+            "vehicles": [
+                {"id": "a", "start": [0, 0, 0], "goal": [12, 0, 0], "radius": 0.4},
+                {"id": "b", "start": [12, 0.5, np.pi], "goal": [0, 0.5, np.pi], "radius": 0.4},
+            ],
+        }
+    )
+    field = _field(sc)
+    initial = initial_encodings(sc.vehicles, sc.separation_matrix(), field)
+    for i, enc in enumerate(initial):
+        assert enc.n_via == 1  # keep right
+        shapes = candidate_encodings(sc.vehicles[i], sc.vehicle_limits(i), field)
+        assert len(shapes) == 1 and shapes[0].n_via == 0  # the straight line, replaced by it
+    turn = Scenario.from_dict(
+        {
+            "name": "turn",
+            "limits": lim,
+            "vehicles": [{"id": "a", "start": [0, 0, 0], "goal": [12, 6, 1.5], "radius": 0.4}],
+        }
+    )
+    shapes = candidate_encodings(turn.vehicles[0], turn.vehicle_limits(0), _field(turn))
+    assert len(shapes) == 2
 
 
 def test_a_plan_around_the_round_obstacle_is_verified() -> None:

@@ -19,7 +19,8 @@ are inflated a little more (``MARGIN``) than the vehicle radius so a smooth curv
 corner-hugging route still has room.
 
 Three more cases a single cubic cannot do: two vehicles head-on along one line both keep right
-through a via-point (:func:`keep_right_encoding`); a goal straight behind or ahead with a
+through a via-point (:func:`keep_right_encoding`; a car among them is offered no car route
+along the line, :func:`straight_line`); a goal straight behind or ahead with a
 reversed heading gets a turn-around via-point (:func:`turnaround_via`); with reverse gear,
 :func:`candidate_encodings` adds route shapes with cusps (backing out, backing in, both, all
 reverse) for the solo search to choose from.
@@ -205,6 +206,7 @@ class Router:
     against circles use the distance from the centre to the segment, with a hair of tolerance so
     that edges tangent to a grown circle are allowed.
     """
+
     def __init__(self, obstacles: ObstacleField, radius: float) -> None:
         self.obstacles = obstacles
         self.radius = radius
@@ -568,7 +570,9 @@ def candidate_encodings(
 
     A vehicle with a turning radius also gets the route of a hybrid A* search with
     Reeds-Shepp paths (:func:`car_encoding`, with a budget of ``expansions`` cells; a tight
-    route, below, ``tight_expansions``, default :data:`TIGHT_EXPANSIONS_FACTOR` times that).
+    route, below, ``tight_expansions``, default :data:`TIGHT_EXPANSIONS_FACTOR` times that),
+    unless its straight line is that route already (:func:`straight_line`; a head-on vehicle
+    then keeps its keep-right route as its only forward shape, which can pass the other one).
 
     Forward only, unless ``allow_reverse``: then also backing out of the start, backing into the
     goal, both, and reversing all the way (a forklift leaving and entering bays). A cusp starts
@@ -613,11 +617,15 @@ def candidate_encodings(
 def _car_or_tight(
     v: Vehicle, lim: Limits, obstacles: ObstacleField, expansions: int, tight_expansions: int | None
 ) -> VehicleEncoding | None:
-    """Vehicle ``v``'s car route, or its tight route (see :func:`candidate_encodings`)."""
+    """Vehicle ``v``'s car route, or its tight route (see :func:`candidate_encodings`); None
+    without a turning radius, or where the straight line is its car route already
+    (:func:`straight_line`)."""
     if lim.curvature_max is None:
         return None
     start = np.asarray(v.start, dtype=float)
     goal = np.asarray(v.goal, dtype=float)
+    if straight_line(start, goal, v.radius, lim.curvature_max, obstacles):
+        return None
     room = _free_ends(v, lim, obstacles, TIGHT_TRAVEL_M)
     if min(room.values()) >= TIGHT_TRAVEL_M:
         car = car_encoding(start, goal, v.radius, lim, obstacles, expansions)
@@ -638,6 +646,35 @@ def _car_or_tight(
     )
 
 
+def straight_line(
+    start: FloatArray,
+    goal: FloatArray,
+    radius: float,
+    curvature_max: float,
+    obstacles: ObstacleField,
+) -> bool:
+    """Whether the straight line from ``start`` to ``goal`` ``(3,)`` is a car's route already.
+
+    Both headings lie along the chord, within ``min(0.05, curvature_max * chord / 8)`` rad
+    (a cubic whose end headings are a and b off its chord, with (d1, d2) a third of it, bends
+    by about (4 a + 2 b) / chord at its ends, so the straight piece keeps to curvature_max), and
+    the chord keeps the car routes' clearance (:data:`CAR_CLEARANCE`) from every obstacle and
+    wall. Then the car route would be that line again (or a slower detour for more
+    clearance): not offering it leaves a vehicle that meets another head-on with its keep-right
+    route, the only forward shape that can pass, exactly as without a turning radius.
+    """
+    chord = goal[:2] - start[:2]
+    length = float(np.hypot(*chord))
+    if length < 1e-9:
+        return False
+    phi = float(np.arctan2(chord[1], chord[0]))
+    tol = min(0.05, curvature_max * length / 8.0)
+    if max(abs(_wrap(start[2] - phi)), abs(_wrap(goal[2] - phi))) > tol:
+        return False
+    collider = Collider(obstacles, radius + CAR_CLEARANCE, 0.0)
+    return bool(collider.free(np.stack([start[:2], goal[:2]])[None])[0])
+
+
 #: Where the vehicle can drive less than this (m) along every arc, the car route (its wider
 #: radius and clearance) is not tried: the four cars of CL-CBS obstacle 20 ex0-ex9 whose car
 #: route failed had 0.4-1.6 m, and each failed search took almost 5 s.
@@ -656,16 +693,27 @@ def free_travel(
     allow_reverse: bool,
     reach: float = 2.0,
     steers: int = 21,
+    *,
+    arriving: bool = False,
 ) -> float:
     """How far (m, at most ``reach``) a disc of ``radius`` can drive from ``pose`` ``(3,)``.
 
     Along every arc of curvature in [-curvature_max, curvature_max] (``steers`` values,
     straight included) from ``pose`` along its heading, and with ``allow_reverse`` also
     against it, the longest clear start (chords 2.5 cm long, checked as the car routes are).
-    A car's path leaves and enters a pose along its heading, so a small value means the pose is
-    boxed in: leaving it would take many back-and-forth shuffles.
+    A car's path leaves a start along its heading, so a small value means the pose is boxed in:
+    leaving it would take many back-and-forth shuffles.
+
+    ``arriving``: ``pose`` is a goal, which the path enters driving forwards along its heading:
+    the room that matters is behind it (the arcs leading in, traced back from the goal, run
+    against the heading); with ``allow_reverse`` it may also back in, so both ways count as
+    at a start. What lies ahead of a goal reached forwards (a wall it parks in front of) is
+    room the vehicle never needs.
     """
-    signs = (1.0, -1.0) if allow_reverse else (1.0,)
+    if allow_reverse:
+        signs: tuple[float, ...] = (1.0, -1.0)
+    else:
+        signs = (-1.0,) if arriving else (1.0,)
     # Arcs of the turning radius 1 / curvature_max with a fractional steer: curvature steer * k.
     steer = np.tile(np.linspace(-1.0, 1.0, steers), len(signs))  # (A,)
     lengths = np.repeat(signs, steers) * reach  # (A,), negative in reverse
@@ -675,7 +723,7 @@ def free_travel(
 
 
 def _free_ends(v: Vehicle, lim: Limits, obstacles: ObstacleField, reach: float) -> dict[str, float]:
-    """:func:`free_travel` (at most ``reach``) from vehicle ``v``'s start and goal."""
+    """:func:`free_travel` (at most ``reach``) from vehicle ``v``'s start, and into its goal."""
 
     out: dict[str, float] = {}
     # A pose where a disc that much larger fits is free to move that far in any direction.
@@ -691,6 +739,7 @@ def _free_ends(v: Vehicle, lim: Limits, obstacles: ObstacleField, reach: float) 
             obstacles,
             bool(lim.allow_reverse),
             reach=reach,
+            arriving=name == "goal",
         )
     return out
 
