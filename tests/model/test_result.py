@@ -42,7 +42,9 @@ def test_a_real_plan_survives_the_round_trip_bit_for_bit(
     text = path.read_text(encoding="utf-8")
     data = json.loads(text)  # standard JSON: json.loads would accept NaN, so check the text
     assert "NaN" not in text and "Infinity" not in text
-    assert data["format"] == RESULT_FORMAT and data["scenario"] == sc.name
+    assert data["format"] == RESULT_FORMAT == "fleetplan.result/2" and data["scenario"] == sc.name
+    assert data["closest_approach"] == plan.closest_approach == plan.min_separation
+    assert "min_separation" not in data  # /1's name, which in a scenario means the requirement
     back = load_result(path)
     assert back.makespan == plan.makespan and back.feasible == plan.feasible
     assert [v.id for v in back.vehicles] == list(sc.ids)

@@ -585,10 +585,12 @@ def test_file_problems_are_scenario_errors_naming_the_file(tmp_path: Path) -> No
 
 
 def test_a_document_listing_vehicles_is_a_scenario_whatever_else_it_holds() -> None:
-    # agents and map make a CL-CBS instance only without vehicles; here they are unknown keys.
-    doc = valid_doc() | {"agents": [], "map": {}}
-    err = error_of(doc)
+    # agents and map make a CL-CBS instance only without vehicles; here agents is an unknown key
+    # and map is the scenario's own (a ROS map file, see tests/model/test_scenario_map.py).
+    err = error_of(valid_doc() | {"agents": []})
     assert err.field == "agents" and err.reason.startswith("unknown key")
+    err = error_of(valid_doc() | {"agents": [], "map": {}})
+    assert err.field == "map.file" and err.reason == "required (and 1 more problem)"
 
 
 def test_validation_error_from_file_names_the_field(tmp_path: Path) -> None:

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import os
+import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["atomic_path", "atomic_write_text"]
+__all__ = ["atomic_path", "atomic_write_text", "replace_directory", "scratch_directory"]
 
 
 @contextmanager
@@ -42,3 +43,39 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
         fh.flush()
         os.fsync(fh.fileno())
     return Path(path)
+
+
+@contextmanager
+def scratch_directory(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """A fresh, empty folder next to ``path``, removed afterwards with whatever is left in it.
+
+    Next to the target, so on the same file system: what is built in it reaches ``path`` by one
+    rename (:func:`os.replace` or :func:`replace_directory`), never by a copy that could stop
+    halfway. For outputs that are folders, or files a library insists on creating itself.
+    """
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    scratch = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent))
+    try:
+        yield scratch
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def replace_directory(source: Path, target: Path, trash: Path) -> None:
+    """Rename the folder ``source`` onto ``target``; an existing ``target`` folder is first
+    renamed to ``trash`` (a path in a :func:`scratch_directory`, which later removes it).
+
+    A folder cannot be swapped by one rename as a file can, so there is an instant with no
+    ``target`` at all, but never one with a half-written one; if the second rename fails the
+    old folder is put back.
+    """
+    if not target.is_dir():
+        os.replace(source, target)
+        return
+    os.replace(target, trash)
+    try:
+        os.replace(source, target)
+    except BaseException:
+        os.replace(trash, target)
+        raise

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -28,12 +28,14 @@ class ScenarioDocument:
 
     ``source`` names it in messages about the document as a whole (a file name, ``<text>``,
     ``<document>``); ``clcbs`` says it was converted from a CL-CBS instance, whose vehicle ``i``
-    is the instance's agent ``i``.
+    is the instance's agent ``i``; ``base_dir`` is the folder relative paths in it (a ``map:``)
+    start from: the file's folder, or None for the current directory.
     """
 
     data: Mapping[str, Any]
     source: str
     clcbs: bool = False
+    base_dir: Path | None = field(default=None, compare=False)  # where, not what
 
     def restate(self, err: ScenarioError) -> ScenarioError:
         """``err`` (found while validating ``data``) in the words of the original document."""
@@ -45,7 +47,8 @@ def read_scenario_document(path: str | os.PathLike[str], **clcbs_options: Any) -
     (:func:`~fleetplan.io.clcbs.convert_clcbs`'s keywords) and named after the file's stem."""
     data = load_document(path)
     stem = Path(path).stem or "clcbs"
-    return scenario_document(data, source_name(path), stem=stem, **clcbs_options)
+    document = scenario_document(data, source_name(path), stem=stem, **clcbs_options)
+    return replace(document, base_dir=Path(os.path.abspath(path)).parent)
 
 
 def scenario_document(

@@ -1,5 +1,6 @@
 """The scenario's cross-field checks: unique ids, a move for every vehicle, start and goal discs
-inside the workspace, clear of the obstacles, and apart from each other.
+inside the workspace, a scene at most ``SCENE_EXTENT_MAX_M`` across, start and goal discs clear
+of the obstacles and apart from each other.
 
 Every check counts its problems and names the first, so one message can say
 ``vehicles[1].start: ... (and 3 more problems)``.
@@ -9,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 import shapely
@@ -18,11 +19,21 @@ from fleetplan.model.errors import fail, fmt, fmt_apart, short
 from fleetplan.model.obstacles import Circle, Polygon
 from fleetplan.model.vehicle import Vehicle
 
-__all__ = ["check_consistency", "separation_matrix"]
+if TYPE_CHECKING:
+    from fleetplan.model.sitemap import SiteMap
+
+__all__ = ["SCENE_EXTENT_MAX_M", "check_consistency", "separation_matrix"]
 
 # Two starts (or goals) exactly at the separation distance are allowed; this absorbs the rounding
 # of coordinates written with a few decimals.
 SEPARATION_TOLERANCE_M = 1e-9
+
+#: The largest scene (m across, x or y): the bounding box of the starts, goals, workspace and
+#: obstacles. The search samples every vehicle's track every few centimetres of time for as long
+#: as it drives, so its memory grows with the distance driven: two vehicles 2 km apart at 2 m/s
+#: plan in 0.7 GB and 30 s; a start at x = 1e9 m asked for 395 GiB. A larger site is planned in
+#: parts (or in larger units).
+SCENE_EXTENT_MAX_M = 2000.0
 
 #: (field, reason) of the first problem a check found.
 Problem = tuple[str, str]
@@ -35,8 +46,13 @@ def check_consistency(
     workspace: tuple[float, float, float, float] | None,
     obstacles: Sequence[Circle | Polygon],
     min_separation: float | None,
+    site: SiteMap | None = None,
 ) -> None:
-    """Run every check (inside a model validator); the first problem fails validation."""
+    """Run every check (inside a model validator); the first problem fails validation.
+
+    ``site`` is the scenario's map, whose polygons are the last of ``obstacles``: a start or goal
+    on them is reported in map terms (``in an occupied map cell at (x, y)``).
+    """
     with np.errstate(over="ignore", invalid="ignore"):  # huge but finite coordinates
         poses = np.array([[v.start[:2], v.goal[:2]] for v in vehicles], dtype=float)  # (V, 2, 2)
         radii = np.array([v.radius for v in vehicles], dtype=float)  # (V,)
@@ -45,7 +61,8 @@ def check_consistency(
             _ids(vehicles),
             _moves(vehicles),
             _workspace(poses, radii, workspace),
-            _obstacles(poses, radii, obstacles),
+            _extent(poses, workspace, obstacles),
+            _obstacles(poses, radii, obstacles, site),
             _separation(poses[:, 0], required, "start", min_separation),
             _separation(poses[:, 1], required, "goal", min_separation),
         )
@@ -128,8 +145,51 @@ def _workspace(
     )
 
 
+def _extent(
+    poses: np.ndarray,
+    workspace: tuple[float, float, float, float] | None,
+    obstacles: Sequence[Circle | Polygon],
+) -> Finding:
+    """The scene (``poses`` ``(V, 2, 2)``, the workspace, the obstacles) at most
+    ``SCENE_EXTENT_MAX_M`` across; the field named is the point farthest from the median of
+    the starts and goals."""
+    points = [poses.reshape(-1, 2)]
+    fields = [f"vehicles[{i}].{w}" for i in range(poses.shape[0]) for w in ("start", "goal")]
+    if workspace is not None:
+        points.append(np.array([workspace[:2], workspace[2:]], dtype=float))
+        fields += ["workspace", "workspace"]
+    for k, obstacle in enumerate(obstacles):
+        if isinstance(obstacle, Circle):
+            c, r = np.asarray(obstacle.center, dtype=float), float(obstacle.radius)
+            corners = np.array([c - r, c + r])
+        else:
+            corners = np.asarray(obstacle.vertices, dtype=float)
+        points.append(corners)
+        fields += [f"obstacles[{k}]"] * len(corners)
+    xy = np.concatenate(points)  # (N, 2)
+    across = xy.max(axis=0) - xy.min(axis=0)  # (2,); inf when it overflows
+    if not (across.max() > SCENE_EXTENT_MAX_M):
+        return 0, None
+    centre = np.median(poses.reshape(-1, 2), axis=0)
+    off = np.abs(xy - centre)
+    n, axis = np.unravel_index(int(np.argmax(off)), off.shape)
+    width = float(across[axis])
+    width_text = fmt(width) if math.isfinite(width) else f"over {fmt(np.finfo(float).max)}"
+    return 1, (
+        fields[n],
+        (
+            f"{'xy'[axis]} = {xy[n, axis]:.6g} m puts the scene {width_text} m across, over the "
+            f"limit of {fmt(SCENE_EXTENT_MAX_M)} m (the search's memory grows with the distance "
+            "driven; plan a large site in parts)"
+        ),
+    )
+
+
 def _obstacles(
-    poses: np.ndarray, radii: np.ndarray, obstacles: Sequence[Circle | Polygon]
+    poses: np.ndarray,
+    radii: np.ndarray,
+    obstacles: Sequence[Circle | Polygon],
+    site: SiteMap | None = None,
 ) -> Finding:
     """Start and goal discs clear of every obstacle (touching is allowed)."""
     if not obstacles:
@@ -151,9 +211,21 @@ def _obstacles(
     if not overlap.any():
         return 0, None
     i, which, k = np.argwhere(overlap)[0]
-    return int(overlap.sum()), (
-        f"vehicles[{i}].{('start', 'goal')[which]}",
-        f"disc of radius {fmt(radii[i])} m overlaps obstacles[{k}]",
+    field = f"vehicles[{i}].{('start', 'goal')[which]}"
+    if site is not None and k >= len(obstacles) - len(site.polygons):
+        return int(overlap.sum()), (field, _on_map(poses[i, which], radii[i], site))
+    return int(overlap.sum()), (field, f"disc of radius {fmt(radii[i])} m overlaps obstacles[{k}]")
+
+
+def _on_map(xy: np.ndarray, radius: float, site: SiteMap) -> str:
+    """Why a disc at ``xy`` ``(2,)`` overlapping a map polygon is refused, in map terms."""
+    blocked = site.blocked_cell(xy)
+    if blocked is not None:
+        kind, (cx, cy) = blocked
+        return f"in an {kind} map cell at ({fmt(cx)}, {fmt(cy)})"
+    return (
+        f"disc of radius {fmt(radius)} m overlaps the map's obstacles (occupied cells grown by "
+        f"at most {fmt(1.16 * site.tolerance)} m)"
     )
 
 

@@ -1,11 +1,13 @@
 """Plan results: frozen containers and their JSON round trip (the files are written and read by
-:mod:`fleetplan.io.results`).
+:mod:`fleetplan.io.results`; the JSON Schema of the layout is
+:func:`fleetplan.model.schemas.result_schema`).
 
-The JSON layout (``format: fleetplan.model.result/1``)::
+The JSON layout (``format: fleetplan.result/2``)::
 
-    {"format": "fleetplan.model.result/1", "scenario": "<name>", "feasible": true,
-     "makespan": 2.41, "min_separation": 0.52, "dt": 0.01,
+    {"format": "fleetplan.result/2", "scenario": "<name>", "feasible": true,
+     "makespan": 2.41, "closest_approach": 0.52, "dt": 0.01,
      "vehicles": [{"id": "v1", "finish_time": 2.41, "departure": 0.0, "speed_scale": 1.0,
+                   "path_length": 3.2,
                    "segments": [[[x, y], [x, y], [x, y], [x, y]], ...],
                    "directions": [1, ...],
                    "samples": {"t": [], "x": [], "y": [], "heading": [],
@@ -16,7 +18,12 @@ The JSON layout (``format: fleetplan.model.result/1``)::
 
 ``samples`` share one uniform time grid from 0 to the makespan for all vehicles. ``v`` is the
 signed speed along the body heading (negative when reversing), ``a_t`` the tangential and ``a_r``
-the signed radial (centripetal) acceleration, all in SI units.
+the signed radial (centripetal) acceleration, all in SI units. ``closest_approach`` (m) is the
+smallest centre-to-centre distance of any pair over the plan, ``null`` with fewer than two
+vehicles (standard JSON has no Infinity; every non-finite number is written as ``null``).
+
+Format history: ``/1`` called ``closest_approach`` ``min_separation``, the name a scenario uses
+for the required distance. ``/1`` files are still read: see :func:`upgrade_document`. Writing is always ``/2``.
 """
 
 from __future__ import annotations
@@ -24,15 +31,19 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from fleetplan.io.errors import ResultError
 from fleetplan.io.results import read_json, read_result_json, write_json
 
+if TYPE_CHECKING:
+    import pandas
+
 __all__ = [
     "RESULT_FORMAT",
+    "RESULT_FORMATS_V1",
     "SAMPLE_FIELDS",
     "Plan",
     "ResultError",
@@ -40,9 +51,12 @@ __all__ = [
     "VehicleTrajectory",
     "Violation",
     "load_result",
+    "upgrade_document",
 ]
 
-RESULT_FORMAT = "fleetplan.model.result/1"
+RESULT_FORMAT = "fleetplan.result/2"
+#: Read and upgraded to ``/2`` on loading.
+RESULT_FORMATS_V1 = ("fleetplan.result/1",)
 SAMPLE_FIELDS = ("t", "x", "y", "heading", "v", "a_t", "a_r")
 
 
@@ -160,11 +174,19 @@ class Plan:
     scenario: str
     feasible: bool
     makespan: float
-    min_separation: float  # closest centre-to-centre approach of any pair over the plan (m)
+    # The closest centre-to-centre approach of any pair over the plan (m; inf for one vehicle).
+    # The field keeps its old name for the callers; the JSON calls it ``closest_approach``.
+    min_separation: float
     dt: float
     vehicles: tuple[VehicleTrajectory, ...]
     planner: dict[str, Any] = field(default_factory=dict)
     violations: tuple[Violation, ...] = ()
+
+    @property
+    def closest_approach(self) -> float:
+        """The closest centre-to-centre approach of any pair over the plan (m), ``inf`` with
+        fewer than two vehicles: :attr:`min_separation` under its name in the result file."""
+        return self.min_separation
 
     def vehicle(self, vehicle_id: str) -> VehicleTrajectory:
         for traj in self.vehicles:
@@ -172,13 +194,33 @@ class Plan:
                 return traj
         raise KeyError(vehicle_id)
 
+    def samples_frame(self) -> pandas.DataFrame:
+        """Every vehicle's samples as one long-format table, one row per vehicle and sample
+        (vehicles in plan order, each in time order) with the columns ``vehicle`` (the id),
+        ``t``, ``x``, ``y``, ``heading``, ``v``, ``a_t``, ``a_r`` (float64; s, m, m, rad, m/s,
+        m/s^2, m/s^2). Needs pandas (the ``fleetplan[frame]`` extra).
+        """
+        try:
+            import pandas
+        except ImportError as exc:
+            raise ImportError(
+                "Plan.samples_frame() needs pandas: pip install 'fleetplan[frame]'"
+            ) from exc
+        counts = [len(v.samples.t) for v in self.vehicles]
+        ids = np.array([v.id for v in self.vehicles], dtype=object)
+        columns: dict[str, np.ndarray] = {"vehicle": np.repeat(ids, counts)}
+        for name in SAMPLE_FIELDS:
+            arrays = [np.asarray(getattr(v.samples, name), dtype=float) for v in self.vehicles]
+            columns[name] = np.concatenate(arrays or [np.zeros(0)])
+        return pandas.DataFrame(columns)
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "format": RESULT_FORMAT,
             "scenario": self.scenario,
             "feasible": bool(self.feasible),
             "makespan": _finite_or_none(self.makespan),
-            "min_separation": _finite_or_none(self.min_separation),  # null: fewer than two vehicles
+            "closest_approach": _finite_or_none(self.min_separation),  # null: fewer than 2
             "dt": float(self.dt),
             "vehicles": [v.to_dict() for v in self.vehicles],
             "violations": [v.to_dict() for v in self.violations],
@@ -191,13 +233,13 @@ class Plan:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Plan:
-        if data.get("format") != RESULT_FORMAT:
-            raise ValueError(f"format: expected {RESULT_FORMAT!r}, got {data.get('format')!r}")
+        """The plan in a result document of format ``/2`` or ``/1`` (see the module docstring)."""
+        data = upgrade_document(data)
         return cls(
             scenario=str(data["scenario"]),
             feasible=bool(data["feasible"]),
             makespan=_number(data["makespan"], float("inf")),
-            min_separation=_number(data["min_separation"], float("inf")),
+            min_separation=_number(data["closest_approach"], float("inf")),
             dt=float(data["dt"]),
             vehicles=tuple(VehicleTrajectory.from_dict(v) for v in data["vehicles"]),
             planner=dict(data.get("planner", {})),
@@ -207,6 +249,24 @@ class Plan:
     @classmethod
     def from_json(cls, path: str | os.PathLike[str]) -> Plan:
         return cls.from_dict(read_json(path))
+
+
+def upgrade_document(data: dict[str, Any]) -> dict[str, Any]:
+    """A result document in the current format: a ``/2`` one as it is, a ``/1`` one as a copy
+    with ``min_separation`` renamed ``closest_approach`` (the one field ``/2`` renamed).
+
+    Raises ``ValueError`` (``"format: ..."``) for any other format, ``KeyError`` for a ``/1``
+    document without ``min_separation``.
+    """
+    found = data.get("format")
+    if found == RESULT_FORMAT:
+        return data
+    if found not in RESULT_FORMATS_V1:
+        raise ValueError(f"format: expected {RESULT_FORMAT!r} (or a /1 result), got {found!r}")
+    upgraded = {k: v for k, v in data.items() if k != "min_separation"}
+    upgraded["format"] = RESULT_FORMAT
+    upgraded["closest_approach"] = data["min_separation"]
+    return upgraded
 
 
 def _finite_or_none(x: float) -> float | None:

@@ -5,7 +5,9 @@ time in seconds, every angle in radians with headings measured from the x-axis::
 
     name: paper-three-vehicles          # required, non-empty
     description: free text              # optional
-    workspace: [xmin, ymin, xmax, ymax] # optional; every start and goal disc must lie inside
+    map: site.yaml                      # optional ROS occupancy-grid map, see model.sitemap
+    workspace: [xmin, ymin, xmax, ymax] # optional (default: the map's extent, if any); every
+                                        # start and goal disc must lie inside
     limits:                             # defaults for every vehicle
       v_max: 2.0                        # m/s, > 0, required
       a_t_max: 2.0                      # m/s^2 tangential, > 0, required
@@ -37,8 +39,15 @@ that receives a :class:`Scenario` may trust it.
 Reading the file and telling its format belong to :mod:`fleetplan.io`: the loaders below hand
 any document to :func:`fleetplan.io.loader.scenario_document`, which converts the other formats
 it knows into this schema first. The parts of the schema live in
-:mod:`~fleetplan.model.limits`, :mod:`~fleetplan.model.vehicle`, :mod:`~fleetplan.model.obstacles`
-and :mod:`~fleetplan.model.config`, and are importable from here.
+:mod:`~fleetplan.model.limits`, :mod:`~fleetplan.model.vehicle`, :mod:`~fleetplan.model.obstacles`,
+:mod:`~fleetplan.model.sitemap` (the ``map:``) and :mod:`~fleetplan.model.config`, and are
+importable from here.
+
+A ``map:`` adds the map's obstacle polygons after the file's own ``obstacles`` (so the planner
+and the verifier see polygons only; :attr:`Scenario.own_obstacles` are the file's) and, without a
+``workspace``, makes the map's extent the workspace; :attr:`Scenario.site_map` keeps the grid and
+the YAML's path for pictures. :meth:`Scenario.to_dict` writes the ``map:`` entry as given, not its
+polygons or its extent.
 """
 
 from __future__ import annotations
@@ -59,6 +68,7 @@ from fleetplan.model.errors import ScenarioError, fail, scenario_error
 from fleetplan.model.fields import Bounds, Name, NonNegativeNumber, SchemaModel, Text
 from fleetplan.model.limits import Limits, LimitsOverride
 from fleetplan.model.obstacles import Circle, Obstacle, Polygon
+from fleetplan.model.sitemap import BASE_DIR, MapSource, SiteMap
 from fleetplan.model.vehicle import Vehicle
 
 __all__ = [
@@ -66,6 +76,7 @@ __all__ = [
     "Circle",
     "Limits",
     "LimitsOverride",
+    "MapSource",
     "Obstacle",
     "PlannerConfig",
     "Polygon",
@@ -84,11 +95,13 @@ class Scenario(SchemaModel):
 
     name: Name
     description: Text = ""
-    workspace: Bounds | None = None
+    # Before workspace and obstacles: their validators read the loaded map.
+    map: MapSource | None = None
+    workspace: Bounds | None = Field(default=None, validate_default=True)
     limits: Limits
     min_separation: NonNegativeNumber | None = None
     vehicles: tuple[Vehicle, ...]
-    obstacles: tuple[Obstacle, ...] = ()
+    obstacles: tuple[Obstacle, ...] = Field(default=(), validate_default=True)
     planner: PlannerConfig = Field(default_factory=PlannerConfig)
 
     # -- field checks ------------------------------------------------------------------------
@@ -119,9 +132,24 @@ class Scenario(SchemaModel):
             fail("must be [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax")
         return value
 
+    @field_validator("workspace")
+    @classmethod
+    def _map_extent(cls, value: Any, info: ValidationInfo) -> Any:
+        site = _site_of(info)
+        return site.grid.extent if value is None and site is not None else value
+
+    @field_validator("obstacles")
+    @classmethod
+    def _map_obstacles(cls, value: tuple[Obstacle, ...], info: ValidationInfo) -> Any:
+        # The map's polygons follow the file's own obstacles, so their indices stay as written.
+        site = _site_of(info)
+        return value if site is None else value + site.polygons
+
     @model_validator(mode="after")
     def _consistent(self) -> Self:
-        check_consistency(self.vehicles, self.workspace, self.obstacles, self.min_separation)
+        check_consistency(
+            self.vehicles, self.workspace, self.obstacles, self.min_separation, self.site_map
+        )
         return self
 
     # -- loading -----------------------------------------------------------------------------
@@ -152,7 +180,7 @@ class Scenario(SchemaModel):
     def from_document(cls, document: ScenarioDocument) -> Scenario:
         """Validate a document from :mod:`fleetplan.io.loader`; errors in its own words."""
         try:
-            return cls.model_validate(dict(document.data))
+            return cls.model_validate(dict(document.data), context={BASE_DIR: document.base_dir})
         except ValidationError as exc:
             raise document.restate(scenario_error(exc)) from None
         except ScenarioError as exc:
@@ -168,6 +196,17 @@ class Scenario(SchemaModel):
             ) from exc
 
     # -- queries -----------------------------------------------------------------------------
+
+    @property
+    def site_map(self) -> SiteMap | None:
+        """The loaded ``map:`` (grid, YAML path, its obstacles), or None without one."""
+        return None if self.map is None else self.map.site
+
+    @property
+    def own_obstacles(self) -> tuple[Obstacle, ...]:
+        """The obstacles the scenario lists itself: ``obstacles`` without the map's."""
+        site = self.site_map
+        return self.obstacles if site is None else self.obstacles[: -len(site.polygons) or None]
 
     @property
     def ids(self) -> tuple[str, ...]:
@@ -202,13 +241,16 @@ class Scenario(SchemaModel):
         out: dict[str, Any] = {"name": self.name}
         if self.description:
             out["description"] = self.description
-        if self.workspace is not None:
+        site = self.site_map
+        if self.map is not None:
+            out["map"] = self.map.to_dict()
+        if self.workspace is not None and (site is None or self.workspace != site.grid.extent):
             out["workspace"] = list(self.workspace)
         out["limits"] = self.limits.model_dump(mode="json")
         if self.min_separation is not None:
             out["min_separation"] = self.min_separation
         out["vehicles"] = [v.to_dict() for v in self.vehicles]
-        out["obstacles"] = [o.to_dict() for o in self.obstacles]
+        out["obstacles"] = [o.to_dict() for o in self.own_obstacles]
         out["planner"] = self.planner.model_dump(mode="json")
         return out
 
@@ -220,3 +262,9 @@ class Scenario(SchemaModel):
             raise scenario_error(exc, prefix=("planner",)) from None
         # The planner takes no part in the cross-field checks, so a copy stays valid.
         return self.model_copy(update={"planner": planner})
+
+
+def _site_of(info: ValidationInfo) -> SiteMap | None:
+    """The map loaded by the ``map`` field's validation (None: no map, or a bad one)."""
+    source = info.data.get("map")
+    return source.site if isinstance(source, MapSource) else None

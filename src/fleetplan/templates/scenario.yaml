@@ -10,6 +10,11 @@ name: my-scenario
 # Free text. Optional.
 description: Two vehicles swapping sides of a 10 m x 10 m yard.
 
+# A ROS occupancy-grid map (map_server / Nav2 map YAML with its PGM or PNG), relative to this
+# file. Optional; its occupied (and unknown) cells become obstacles, its extent the workspace
+# unless one is given. Long form: {file: site.yaml, unknown_is_obstacle: true, tolerance: 0.05}.
+# map: site.yaml
+
 # [xmin, ymin, xmax, ymax] in m. Optional; when given, every vehicle's start and goal disc must
 # lie inside it (and the planner keeps the vehicles inside).
 workspace: [0.0, 0.0, 10.0, 10.0]
