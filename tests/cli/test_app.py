@@ -28,6 +28,8 @@ COMMANDS = [
     "bench-suite",
     "summary",
     "generate",
+    "export-ros",
+    "schema",
 ]
 
 

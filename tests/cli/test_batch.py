@@ -3,6 +3,7 @@ task runs (batches themselves are tested in tests/batch/test_batch.py)."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -37,3 +38,28 @@ def test_workers_and_scheduler_exclude_each_other(run_cli: Any, tmp_path: Path) 
     res = run_cli(*argv, "--scheduler", "tcp://localhost:1")
     assert res.code == 2
     assert "not allowed with argument" in one_error_line(res.err)
+
+
+def test_a_locked_output_is_refused_naming_its_holder(run_cli: Any, tmp_path: Path) -> None:
+    from fleetplan.batch.lock import BatchLock
+
+    out = tmp_path / "r.sqlite"
+    with BatchLock(out):  # another batch writing this output: this process, for the test
+        res = run_cli("batch", PAPER, "--out", out, "--workers", "1")
+    assert res.code == 2
+    line = one_error_line(res.err)
+    assert f"pid {os.getpid()}" in line
+    assert not out.exists()
+
+
+def test_rows_record_instances_relative_to_the_folder_given(tmp_path: Path) -> None:
+    from fleetplan.cli.batch import batch_root
+
+    (tmp_path / "set" / "sub").mkdir(parents=True)
+    a, b = tmp_path / "set" / "a.yaml", tmp_path / "set" / "sub" / "b.yaml"
+    for p in (a, b):
+        p.write_text("x", encoding="utf-8")
+    assert batch_root([str(tmp_path / "set")]) == (tmp_path / "set").resolve()
+    assert batch_root([str(a)]) == a.parent.resolve()
+    assert batch_root([str(a), str(b)]) == a.parent.resolve()
+    assert batch_root([str(b), str(tmp_path / "set")]) == (tmp_path / "set").resolve()

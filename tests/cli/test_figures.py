@@ -46,3 +46,16 @@ def test_plot_and_animate_refuse_bad_input(
     assert res.code == 2
     assert "missing.json" in one_error_line(res.err)
     no_stray_files(tmp_path, {"tiny.yaml"})
+
+
+def test_animate_html_from_result(paper_run: dict[str, Any], run_cli: Any, tmp_path: Path) -> None:
+    page = tmp_path / "paper.html"
+    res = run_cli("animate", PAPER, paper_run["out"], "-o", page, "--fps", 10, "--speed", 2)
+    assert res.code == 0, res.err
+    assert f"wrote {page}" in res.out
+    text = page.read_text(encoding="utf-8")
+    assert text.startswith("<!DOCTYPE html>") and "://" not in text
+    for vehicle_id in ("v1", "v2", "v3"):
+        assert f'"id":"{vehicle_id}"' in text
+    assert '<option value="2" selected>' in text  # --speed is the page's initial speed
+    no_stray_files(tmp_path, {"paper.html"})

@@ -65,3 +65,33 @@ def test_bad_argument_is_one_line_and_exit_2(capsys: pytest.CaptureFixture[str])
     err = capsys.readouterr().err
     assert err.startswith("error: fleetplan plan: argument --dt: must be a finite number > 0")
     assert err.count("\n") == 1 and err.endswith("(see fleetplan plan --help)\n")
+
+
+# -- the limits, checked at once and documented --------------------------------------------------
+def test_the_limits_the_parser_names_are_the_librarys() -> None:
+    from fleetplan.io.documents import MAX_DOCUMENT_BYTES
+    from fleetplan.model.scenario import MAX_VEHICLES
+
+    assert cli_parser.MAX_VEHICLES == MAX_VEHICLES
+    assert cli_parser.MAX_FILE_MB * 2**20 == MAX_DOCUMENT_BYTES
+
+
+@pytest.mark.parametrize("command", ["plan", "validate", "generate"])
+def test_help_names_the_limits(command: str, run_cli) -> None:
+    res = run_cli(command, "--help")
+    assert res.code == 0
+    text = " ".join(res.out.split())
+    assert "at most 1000 vehicles" in text and "at most 20 MB" in text, text
+
+
+def test_generate_too_many_vehicles_fails_at_once(run_cli, tmp_path) -> None:
+    import time
+
+    start = time.perf_counter()
+    res = run_cli("generate", "random", "-n", "2000", "-o", tmp_path / "big.yaml")
+    assert time.perf_counter() - start < 1.0
+    assert res.code == 2 and res.out == ""
+    assert "1000" in res.err and "vehicle limit" in res.err
+    assert res.err.count("\n") == 1
+    assert not (tmp_path / "big.yaml").exists()
+    assert run_cli("generate", "swap", "-n", "0").code == 2

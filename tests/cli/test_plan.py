@@ -33,7 +33,7 @@ def test_plan_paper_writes_result_and_prints_table(paper_run: dict[str, Any]) ->
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr == ""
     data = json.loads(paper_run["out"].read_text(encoding="utf-8"))
-    assert data["format"] == "fleetplan.model.result/1"
+    assert data["format"] == "fleetplan.result/2"
     assert data["scenario"] == "paper-three-vehicles"
     assert data["feasible"] is True
     assert data["violations"] == []
@@ -130,6 +130,7 @@ def test_infeasible_plan_exits_1_and_still_writes_the_plan(tmp_path: Path, run_c
     assert all(set(v["vehicles"]) <= {"a", "b"} for v in data["violations"])
     assert "NOT feasible" in res.out and "constraints broken" in res.out
     assert "Traceback" not in res.err
+    assert "binding constraint: " in res.err and "feasible without the workspace" in res.err
     assert "separation" in {c.name for c in assert_verified(scenario, out).violations}
 
 
@@ -221,8 +222,9 @@ def test_ctrl_c_writes_best_plan_and_exits_130(tmp_path: Path) -> None:
     assert "Traceback" not in stderr
     assert "interrupted" in stderr
     assert stopped_after < 20
+    assert "stopping, writing the best plan so far" in stderr  # not only a -v log line
     data = json.loads(out.read_text(encoding="utf-8"))  # complete, valid JSON
-    assert data["format"] == "fleetplan.model.result/1"
+    assert data["format"] == "fleetplan.result/2"
     assert isinstance(data["feasible"], bool)
     assert data["planner"]["stopped_early"] is True
     assert data["makespan"] > 0 and len(data["vehicles"]) == 3
@@ -348,3 +350,126 @@ def test_progress_is_live_in_a_terminal(tmp_path: Path) -> None:
     os.close(master)
     assert proc.wait(timeout=120) == 0
     assert b"".join(chunks) == b""
+
+
+# -- Ctrl-C at the default verbosity, and during the write ---------------------------------------
+#: ``fleetplan plan`` in a subprocess whose planner (or writer) first sends the process itself
+#: SIGINT: real signals through the real handler, at a known moment.
+SIGNALLED = """
+import os, signal, sys
+import fleetplan.planner
+from fleetplan.cli import plan as cli_plan
+from fleetplan.cli.app import main
+
+where, presses = sys.argv[1], int(sys.argv[2])
+
+def press():
+    for _ in range(presses):
+        os.kill(os.getpid(), signal.SIGINT)
+
+def wrap(real):
+    def wrapped(*args, **kwargs):
+        press()
+        return real(*args, **kwargs)
+    return wrapped
+
+if where == "search":
+    fleetplan.planner.plan = wrap(fleetplan.planner.plan)
+else:
+    cli_plan.write_result = wrap(cli_plan.write_result)
+sys.exit(main(sys.argv[3:]))
+"""
+
+
+def signalled(where: str, presses: int, *argv: object) -> subprocess.CompletedProcess[str]:
+    import sys
+
+    return subprocess.run(
+        [sys.executable, "-c", SIGNALLED, where, str(presses), "plan", *map(str, argv)],
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=120,
+        check=False,
+    )
+
+
+def long_scenario(tmp_path: Path) -> Path:
+    """Four generated vehicles crossing, and a search far longer than any test waits."""
+    proc = subprocess.run(
+        [str(FLEETPLAN), "generate", "crossing", "-n", "4", "-o", str(tmp_path / "g.yaml"), "-q"],
+        check=True,
+        env=ENV,
+        timeout=60,
+    )
+    assert proc.returncode == 0
+    doc = yaml.safe_load((tmp_path / "g.yaml").read_text(encoding="utf-8"))
+    doc["planner"] = {"seed": 0, "particles": 30, "iterations": 100000}
+    return write_yaml(tmp_path / "long.yaml", doc)
+
+
+def test_first_ctrl_c_says_so_at_the_default_verbosity(tmp_path: Path) -> None:
+    scenario = long_scenario(tmp_path)
+    out = tmp_path / "r.json"
+    start = time.perf_counter()
+    proc = signalled("search", 1, scenario, "--out", out)
+    assert time.perf_counter() - start < 60
+    assert proc.returncode == 130, proc.stderr
+    lines = proc.stderr.splitlines()
+    assert lines[0].startswith("stopping, writing the best plan so far"), proc.stderr
+    assert "interrupted: wrote the best plan found so far" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert json.loads(out.read_text(encoding="utf-8"))["planner"]["stopped_early"] is True
+    assert_verified(scenario, out)
+
+
+def test_a_second_ctrl_c_during_the_write_still_writes_a_complete_file(tmp_path: Path) -> None:
+    out = tmp_path / "r.json"
+    csv = tmp_path / "r.csv"
+    out.write_text("old result\n", encoding="utf-8")
+    tiny = tmp_path / "tiny.yaml"
+    tiny.write_text(TINY_YAML, encoding="utf-8")
+    # The search was stopped by a first Ctrl-C; a second one comes as the writing starts.
+    proc = signalled("write", 1, tiny, "--out", out, "--csv", csv)
+    assert proc.returncode == 130, proc.stderr
+    assert "still writing the plan" in proc.stderr and "Traceback" not in proc.stderr
+    data = json.loads(out.read_text(encoding="utf-8"))  # the new plan, complete
+    assert data["scenario"] == "tiny"
+    assert assert_verified(tiny, out).ok
+    no_stray_files(tmp_path, {"tiny.yaml", "r.json", "r.csv"})
+    # Two more during the write abort it: the old files stay whole, still exit 130.
+    before = (out.read_bytes(), csv.read_bytes())
+    proc = signalled("write", 2, tiny, "--out", out, "--csv", csv)
+    assert proc.returncode == 130, proc.stderr
+    assert "interrupted" in proc.stderr and "Traceback" not in proc.stderr
+    assert (out.read_bytes(), csv.read_bytes()) == before
+    no_stray_files(tmp_path, {"tiny.yaml", "r.json", "r.csv"})
+
+
+def test_progress_counts_never_exceed_their_totals() -> None:
+    """One stage name, several swarms (the 8, 20 and 40 iteration rounds of ``alone <id>``)."""
+    from fleetplan.cli.plan import progress_reporter
+
+    progress, report = progress_reporter(True)
+    assert progress is not None and report is not None
+    for total in (8, 20, 40):
+        for k in range(1, total + 1):
+            report("alone east", k, total, 3.0, True)
+            task = progress.tasks[0]
+            assert task.completed <= task.total, (k, total)
+    assert len(progress.tasks) == 1 and progress.tasks[0].total == 40
+
+
+def test_an_infeasible_plan_says_what_binds_and_what_would_free_it(
+    tmp_path: Path, run_cli: Any
+) -> None:
+    out = tmp_path / "r.json"
+    scenario = u_turn(tmp_path)
+    res = run_cli("plan", scenario, "--out", out, "--time-limit", "2")
+    assert res.code == 1
+    lines = [line for line in res.err.splitlines() if line.startswith("binding constraint:")]
+    assert len(lines) == 1, res.err
+    assert lines[0].startswith("binding constraint: curvature")
+    assert "feasible without curvature_max" in lines[0]  # a quick re-plan shows it
+    quiet = run_cli("plan", scenario, "--out", out, "-q", "--time-limit", "2")
+    assert (quiet.code, quiet.out, quiet.err) == (1, "", "")

@@ -3,6 +3,7 @@ and atomic writes. Frame rates are low and figures small so the whole file runs 
 
 from __future__ import annotations
 
+import json
 import math
 import re
 import shutil
@@ -20,8 +21,9 @@ from PIL import Image
 
 from fleetplan.model.result import Plan, Samples, VehicleTrajectory
 from fleetplan.model.scenario import Scenario
-from fleetplan.viz import animate as anim
-from fleetplan.viz.animate import AnimationError, animate, frame_count
+from fleetplan.viz import artists as art
+from fleetplan.viz import frames as frm
+from fleetplan.viz.animate import MAX_FRAMES, AnimationError, animate, frame_count
 
 V_MAX, A_MAX, LENGTH, MAKESPAN = 1.0, 0.5, 4.0, 6.0  # trapezoid: 2 s up, 2 s cruise, 2 s down
 FAST = {"fps": 2, "speed": 2.0, "dpi": 30}  # 1 s of plan per frame: 7 frames
@@ -121,7 +123,7 @@ def plan(sc: Scenario) -> Plan:
 )
 def test_frame_count_and_times(plan, fps, speed, expected) -> None:
     assert frame_count(plan, fps, speed) == expected
-    times = anim._frame_times(plan, fps, speed)
+    times = frm.frame_times(plan, fps, speed)
     assert len(times) == expected
     assert times[0] == 0.0 and times[-1] == MAKESPAN
     steps = np.diff(times)
@@ -153,7 +155,7 @@ def test_bad_arguments_raise_animation_error(sc, plan, tmp_path, kwargs, field) 
 
 
 def test_too_many_frames_is_refused_before_rendering(sc, plan, tmp_path) -> None:
-    with pytest.raises(AnimationError, match=f"at most {anim.MAX_FRAMES}"):
+    with pytest.raises(AnimationError, match=f"at most {MAX_FRAMES}"):
         animate(sc, plan, tmp_path / "x.gif", fps=1000, speed=0.5)
     assert list(tmp_path.iterdir()) == []
 
@@ -169,7 +171,7 @@ def test_unknown_suffix_lists_known_formats(sc, plan, tmp_path, name) -> None:
 
 @pytest.mark.parametrize("t", [0.0, 1.0, 1.025, 2.5, 3.0, 4.71, 6.0])
 def test_frame_state_interpolates_the_closed_form(sc, plan, t) -> None:
-    state = anim._frame_state(sc, plan, t)
+    state = frm.frame_state(sc, plan, t)
     s = float(arc_length(np.array(t)))
     expected = [[s, 0.0], [4.0 - s, 0.5], [s, -2.5]]
     # Linear interpolation between 0.05 s samples of a parabola errs by at most a dt^2 / 8.
@@ -180,11 +182,11 @@ def test_frame_state_interpolates_the_closed_form(sc, plan, t) -> None:
 def test_too_close_pairs_follow_the_required_separation(sc, plan) -> None:
     # a and b are sqrt((4 - 2 s)^2 + 0.25) apart; below 0.6 m (sum of radii) while
     # |4 - 2 s| < sqrt(0.11), i.e. s in (1.834, 2.166) m, t in (2.834, 3.166) s.
-    assert anim._frame_state(sc, plan, 3.0).too_close == {(0, 1)}
-    assert anim._frame_state(sc, plan, 2.9).too_close == {(0, 1)}
-    assert anim._frame_state(sc, plan, 2.8).too_close == frozenset()
-    assert anim._frame_state(sc, plan, 0.0).too_close == frozenset()
-    assert anim._frame_state(sc, plan, 3.2).too_close == frozenset()
+    assert frm.frame_state(sc, plan, 3.0).too_close == {(0, 1)}
+    assert frm.frame_state(sc, plan, 2.9).too_close == {(0, 1)}
+    assert frm.frame_state(sc, plan, 2.8).too_close == frozenset()
+    assert frm.frame_state(sc, plan, 0.0).too_close == frozenset()
+    assert frm.frame_state(sc, plan, 3.2).too_close == frozenset()
 
 
 def _is_red(color) -> bool:
@@ -193,8 +195,8 @@ def _is_red(color) -> bool:
 
 
 def test_red_flash_on_a_too_close_frame(sc, plan) -> None:
-    _, artists = anim._build_figure(sc, plan, trail_s=1.5, dpi=30)
-    artists.update(anim._frame_state(sc, plan, 3.0))
+    _, artists = art.build_figure(sc, plan, trail_s=1.5, dpi=30)
+    artists.update(frm.frame_state(sc, plan, 3.0))
     a, b, c = artists.discs
     for disc in (a, b):
         assert _is_red(disc.get_edgecolor()) and _is_red(disc.get_facecolor())
@@ -205,7 +207,7 @@ def test_red_flash_on_a_too_close_frame(sc, plan) -> None:
     assert artists.clock.get_text() == "t = 3.00 s"
 
     # The same artists, moved on: no flash once the pair is apart again.
-    artists.update(anim._frame_state(sc, plan, 5.0))
+    artists.update(frm.frame_state(sc, plan, 5.0))
     assert not any(_is_red(d.get_facecolor()) for d in artists.discs)
     assert artists.pair_lines.get_segments() == []
     np.testing.assert_allclose(a.get_center(), [float(arc_length(np.array(5.0))), 0.0])
@@ -213,26 +215,26 @@ def test_red_flash_on_a_too_close_frame(sc, plan) -> None:
 
 
 def test_trail_covers_the_last_trail_seconds_and_fades(sc, plan) -> None:
-    _, artists = anim._build_figure(sc, plan, trail_s=1.0, dpi=30)
-    artists.update(anim._frame_state(sc, plan, 3.0))
+    _, artists = art.build_figure(sc, plan, trail_s=1.0, dpi=30)
+    artists.update(frm.frame_state(sc, plan, 3.0))
     segments = artists.trails[0].get_segments()
     start, end = segments[0][0], segments[-1][1]
     np.testing.assert_allclose(start, [float(arc_length(np.array(2.0))), 0.0], atol=1e-12)
     np.testing.assert_allclose(end, [2.0, 0.0], atol=1e-12)
     alpha = artists.trails[0].get_colors()[:, 3]
-    assert np.all(np.diff(alpha) > 0) and alpha[-1] == pytest.approx(anim.TRAIL_ALPHA)
+    assert np.all(np.diff(alpha) > 0) and alpha[-1] == pytest.approx(art.TRAIL_ALPHA)
     # At t = 0 there is nothing behind the vehicle yet.
-    artists.update(anim._frame_state(sc, plan, 0.0))
+    artists.update(frm.frame_state(sc, plan, 0.0))
     assert artists.trails[0].get_segments() == []
 
 
 def test_zero_radius_vehicle_is_a_fixed_size_marker(tmp_path) -> None:
     sc = scenario(radius_c=0.0)
     plan = straight_plan(sc)
-    _, artists = anim._build_figure(sc, plan, trail_s=1.0, dpi=30)
+    _, artists = art.build_figure(sc, plan, trail_s=1.0, dpi=30)
     assert isinstance(artists.discs[0], mpatches.Circle)
     assert isinstance(artists.discs[2], Line2D)
-    artists.update(anim._frame_state(sc, plan, 2.0))
+    artists.update(frm.frame_state(sc, plan, 2.0))
     np.testing.assert_allclose(
         [artists.discs[2].get_xdata()[0], artists.discs[2].get_ydata()[0]], [1.0, -2.5]
     )
@@ -256,11 +258,14 @@ def test_html_is_a_standalone_page_with_every_frame(sc, plan, tmp_path) -> None:
     text = out.read_text(encoding="utf-8")
     assert text.lstrip().startswith("<!DOCTYPE html>") and "<html" in text
     assert "<title>anim &lt;test&gt;</title>" in text  # the name, escaped
-    frames = re.findall(r'frames\[\d+\] = "data:image/png;base64,', text)
-    assert len(frames) == frame_count(plan, FAST["fps"], FAST["speed"])
+    data = json.loads(re.search(r'id="fleet-data">(.*?)</script>', text, re.DOTALL).group(1))
+    n = frame_count(plan, FAST["fps"], FAST["speed"])
+    assert len(data["t"]) == n == 7
+    assert all(len(v["x"]) == len(v["y"]) == len(v["heading"]) == n for v in data["vehicles"])
     assert 'type="range"' in text  # the slider
     assert "://" not in text  # nothing fetched from the network: works offline
-    assert "fa-play::before" in text  # the button icons come with the page
+    # a and b are too close around t = 3 s (see the flash test): frame 3 carries the pair.
+    assert [3, 0, 1] in data["close"]
     assert [p.name for p in out.parent.iterdir()] == ["fleet.html"]
 
 
@@ -279,7 +284,7 @@ def test_interrupted_run_keeps_the_old_file(sc, plan, tmp_path, monkeypatch) -> 
     target = tmp_path / "fleet.gif"
     target.write_bytes(b"old")
     calls = {"n": 0}
-    real_update = anim._FleetArtists.update
+    real_update = art.FleetArtists.update
 
     def failing_update(self, state):
         calls["n"] += 1
@@ -287,7 +292,7 @@ def test_interrupted_run_keeps_the_old_file(sc, plan, tmp_path, monkeypatch) -> 
             raise KeyboardInterrupt
         return real_update(self, state)
 
-    monkeypatch.setattr(anim._FleetArtists, "update", failing_update)
+    monkeypatch.setattr(art.FleetArtists, "update", failing_update)
     with pytest.raises(KeyboardInterrupt):
         animate(sc, plan, target, **FAST)
     assert target.read_bytes() == b"old"
@@ -306,7 +311,7 @@ def test_too_close_pairs_chunked_matches_brute_force() -> None:
     positions = rng.uniform(0.0, 4.0, size=(25, 6, 2))  # (F, V, 2)
     required = np.full((6, 6), 0.7)
     np.fill_diagonal(required, 0.0)
-    chunked = anim._too_close_pairs(positions, required, max_elements=40)
+    chunked = frm.too_close_pairs(positions, required, max_elements=40)
     for f, pairs in enumerate(chunked):
         d = np.linalg.norm(positions[f][:, None] - positions[f][None, :], axis=-1)
         expected = {(k, l) for k in range(6) for l in range(k + 1, 6) if d[k, l] < 0.7}

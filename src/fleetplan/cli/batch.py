@@ -1,15 +1,25 @@
-"""``fleetplan batch`` (many scenarios x seeds x settings on Dask, into a CSV), ``fleetplan
-bench-suite`` (a benchmark folder, summarised per set) and ``fleetplan summary`` (a batch CSV
-per set, optionally plotted).
+"""``fleetplan batch`` (many scenarios x seeds x settings on Dask, into a CSV or an SQLite
+database), ``fleetplan bench-suite`` (a benchmark folder, summarised per set) and ``fleetplan
+summary`` (a batch output per set, optionally plotted; ``--json``: one JSON document).
 
-Exit codes: 0 success; 1 some batch task failed (its row says why); 2 bad input.
+The output's kind follows its suffix (``.sqlite``, ``.sqlite3``, ``.db``: SQLite; anything else:
+CSV), and rows record each instance relative to the folder holding every path given on the
+command line (:func:`batch_root`), so the output travels with the instances. Two batches on one
+output cannot interleave: the second is refused, naming the process that holds the lock.
+
+Exit codes: 0 success; 1 some batch task failed (its row says why); 2 bad input (including an
+output locked by another batch).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from fleetplan.batch.inputs import BatchError, parse_seeds
 from fleetplan.batch.runner import run_batch
@@ -17,8 +27,9 @@ from fleetplan.batch.store import read_rows
 from fleetplan.batch.summary import save_summary_plot, summarise_rows, summary_table
 from fleetplan.cli.errors import EXIT_INFEASIBLE, EXIT_OK, InputError
 from fleetplan.cli.inputs import console
+from fleetplan.cli.verify import print_json
 
-__all__ = ["cmd_batch", "cmd_bench_suite", "cmd_summary"]
+__all__ = ["batch_root", "cmd_batch", "cmd_bench_suite", "cmd_summary", "summary_document"]
 
 
 def cmd_batch(args: argparse.Namespace) -> int:
@@ -29,6 +40,16 @@ def cmd_bench_suite(args: argparse.Namespace) -> int:
     if not Path(args.dir).is_dir():
         raise InputError(f"{args.dir}: not a directory")
     return _run_batch_command(args, [args.dir], args.time_limit)
+
+
+def batch_root(paths: Sequence[str]) -> Path:
+    """The folder the rows record instances relative to: the deepest folder holding every path
+    given (a folder itself, a file's parent), e.g. ``benchmarks/clcbs`` for ``bench-suite
+    benchmarks/clcbs`` or ``examples`` for ``batch examples/a.yaml examples/sub``."""
+    folders = [p if p.is_dir() else p.parent for p in (Path(x).resolve() for x in paths)]
+    if not folders:
+        raise InputError("batch: no scenario or folder given")
+    return Path(os.path.commonpath([str(f) for f in folders]))
 
 
 def _run_batch_command(args: argparse.Namespace, paths: list[str], time_limit: float | None) -> int:
@@ -48,6 +69,7 @@ def _run_batch_command(args: argparse.Namespace, paths: list[str], time_limit: f
             results_dir=args.results_dir,
             progress=not args.quiet and sys.stdout.isatty(),
             task_timeout=args.task_timeout,
+            root=batch_root(paths),
         )
     except BatchError as exc:
         raise InputError(str(exc)) from None
@@ -69,9 +91,22 @@ def cmd_summary(args: argparse.Namespace) -> int:
             png = save_summary_plot(args.csv, args.plot)
     except BatchError as exc:
         raise InputError(str(exc)) from None
-    if not args.quiet:
+    if args.json:
+        print_json(summary_document(args.csv, rows, png if args.plot else None))
+    elif not args.quiet:
         out = console()
         out.print(summary_table(summarise_rows(rows), title=f"{args.csv}: {len(rows)} rows"))
         if args.plot:
             out.print(f"wrote {png}")
     return EXIT_OK
+
+
+def summary_document(source: str, rows: list[dict[str, Any]], plot: Path | None) -> dict[str, Any]:
+    """What ``summary`` prints as a table, as one JSON object: the file, its row count, one
+    object per (set, setting) as :func:`~fleetplan.batch.summary.summarise_rows` gives it (NaN,
+    where there is nothing to take a quantile of, becomes null), and the plot written if any."""
+    groups = [
+        {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in s.items()}
+        for s in summarise_rows(rows)
+    ]
+    return {"file": source, "rows": len(rows), "groups": groups, "plot": plot and str(plot)}

@@ -13,13 +13,13 @@ from typing import Any
 import yaml
 
 from fleetplan.cli.errors import EXIT_OK, InputError
+from fleetplan.cli.inputs import load_plan
 from fleetplan.cli.parser import clcbs_kwargs
 from fleetplan.io.atomic import atomic_write_text
 from fleetplan.io.clcbs import convert_clcbs, is_clcbs
 from fleetplan.io.documents import load_document
 from fleetplan.io.errors import ScenarioError
 from fleetplan.io.schedule import export_schedule
-from fleetplan.model.result import load_result
 from fleetplan.model.scenario import Scenario
 
 __all__ = ["cmd_convert", "cmd_export_schedule", "scenario_from_args"]
@@ -86,7 +86,7 @@ FlowListDumper.add_representer(list, _represent_list)
 def cmd_export_schedule(args: argparse.Namespace) -> int:
     out = _output_file(args.out)
     sc = scenario_from_args(args.scenario, args)
-    plan = load_result(args.result)
+    plan = load_plan(args.result)
     ids = [v.id for v in plan.vehicles]
     if sorted(ids) != sorted(sc.ids):
         raise InputError(

@@ -3,6 +3,7 @@ checked before any work (bad ones are an :class:`~fleetplan.cli.errors.InputErro
 
 from __future__ import annotations
 
+import errno
 import importlib.util
 import logging
 import os
@@ -11,10 +12,12 @@ from pathlib import Path
 from rich.console import Console
 
 from fleetplan.cli.errors import InputError
+from fleetplan.cli.outputs import finish_pending
 from fleetplan.model.result import Plan, load_result
 from fleetplan.model.scenario import Scenario
 
 __all__ = [
+    "PipeConsole",
     "check_matching",
     "check_writable",
     "console",
@@ -27,9 +30,22 @@ __all__ = [
 log = logging.getLogger("fleetplan.cli")
 
 
-def console(stderr: bool = False) -> Console:
-    """A rich console that prints text as given (no highlighting, no hard wrapping)."""
-    return Console(stderr=stderr, highlight=False, soft_wrap=True)
+class PipeConsole(Console):
+    """A rich console whose broken pipe is a :class:`BrokenPipeError` like any other write's.
+
+    rich's own handler exits with status 1 (SystemExit); raising lets
+    :func:`~fleetplan.cli.errors.run_guarded` end every command the same quiet way.
+    """
+
+    def on_broken_pipe(self) -> None:
+        self.quiet = True
+        raise BrokenPipeError(errno.EPIPE, os.strerror(errno.EPIPE))
+
+
+def console(stderr: bool = False, width: int | None = None) -> Console:
+    """A rich console that prints text as given (no highlighting, no hard wrapping); ``width``
+    overrides the terminal's (or ``COLUMNS``) width."""
+    return PipeConsole(stderr=stderr, highlight=False, soft_wrap=True, width=width)
 
 
 def load_scenario(path: str) -> Scenario:
@@ -46,7 +62,9 @@ def load_scenario(path: str) -> Scenario:
 
 
 def load_plan(path: str) -> Plan:
-    """The result file at ``path``."""
+    """The result file at ``path`` (a pair of JSON and CSV whose writer was killed halfway is
+    completed first, see :mod:`fleetplan.cli.outputs`)."""
+    finish_pending(path)
     plan = load_result(path)
     log.info("result %s: scenario %r, %d vehicles", path, plan.scenario, len(plan.vehicles))
     return plan

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
 from fleetplan import __version__
@@ -19,18 +19,31 @@ from fleetplan.cli.errors import EXIT_INPUT
 
 __all__ = [
     "CLCBS_NUMBERS",
+    "LIMITS",
+    "MAX_FILE_MB",
+    "MAX_VEHICLES",
     "MIN_DT_S",
     "build_parser",
     "clcbs_kwargs",
     "clcbs_options",
     "non_negative_int",
     "number",
+    "parse_arguments",
     "positive",
     "whole",
 ]
 
 #: Smallest ``--dt`` (s): a finer grid only inflates the result file (and can exhaust memory).
 MIN_DT_S = 1e-4
+
+#: The library's caps, spelled out so that the parser stays light (a test checks they match
+#: ``fleetplan.model.scenario.MAX_VEHICLES`` and ``fleetplan.io.documents.MAX_DOCUMENT_BYTES``).
+MAX_VEHICLES = 1000
+MAX_FILE_MB = 20
+LIMITS = (
+    f"Limits: a scenario has at most {MAX_VEHICLES} vehicles, and a scenario file is at most "
+    f"{MAX_FILE_MB} MB; larger input is refused at once (exit 2)."
+)
 
 #: ``(flag, dest, convert_clcbs keyword, help)``; the defaults live in
 #: ``fleetplan.io.clcbs.CLCBS_DEFAULTS``.
@@ -105,8 +118,8 @@ def number(minimum_exclusive: bool) -> Callable[[str], float]:
     return parse
 
 
-def whole(minimum: int) -> Callable[[str], int]:
-    """A whole number >= ``minimum``."""
+def whole(minimum: int, maximum: int | None = None, why: str = "") -> Callable[[str], int]:
+    """A whole number >= ``minimum`` (and <= ``maximum`` if given; ``why`` names that limit)."""
 
     def parse(text: str) -> int:
         try:
@@ -115,6 +128,8 @@ def whole(minimum: int) -> Callable[[str], int]:
             raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
         if value < minimum:
             raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {text!r}")
+        if maximum is not None and value > maximum:
+            raise argparse.ArgumentTypeError(f"must be <= {maximum}{why}, got {text!r}")
         return value
 
     return parse
@@ -170,8 +185,17 @@ def _add_plan(add: AddCommand) -> None:
         "plan:cmd_plan",
         "plan a scenario (YAML/JSON, or a CL-CBS instance) and write the result",
     )
+    p.epilog = (
+        "A first Ctrl-C stops the search and writes the best plan found so far (exit 130). "
+        "With --csv the JSON and the CSV are replaced together: both old or both new. " + LIMITS
+    )
     p.add_argument("scenario")
-    p.add_argument("--out", default="result.json", help="result JSON (default: result.json)")
+    p.add_argument(
+        "--out",
+        default="result.json",
+        help="result JSON (default: result.json); - writes it to stdout, and the table, "
+        "progress and messages then go to stderr",
+    )
     p.add_argument("--seed", type=non_negative_int, help="overrides planner.seed")
     p.add_argument(
         "--dt",
@@ -192,11 +216,14 @@ def _add_verify(add: AddCommand) -> None:
     p = add("verify", "verify:cmd_verify", "check a result independently, from its samples alone")
     p.add_argument("scenario")
     p.add_argument("result")
+    p.add_argument("--json", action="store_true", help="print the report as one JSON document")
 
 
 def _add_validate(add: AddCommand) -> None:
     p = add("validate", "verify:cmd_validate", "check a scenario file without planning")
+    p.epilog = LIMITS
     p.add_argument("scenario")
+    p.add_argument("--json", action="store_true", help="print the finding as one JSON document")
 
 
 def _add_init(add: AddCommand) -> None:
@@ -253,7 +280,14 @@ def _add_export_schedule(add: AddCommand) -> None:
 
 def _batch_arguments(p: argparse.ArgumentParser, *, workers_default: int | None) -> None:
     """The options ``batch`` and ``bench-suite`` share."""
-    p.add_argument("--out", required=True, metavar="CSV", help="results CSV (appended; resumable)")
+    p.add_argument(
+        "--out",
+        required=True,
+        metavar="CSV_OR_SQLITE",
+        help="results CSV, or SQLite database if it ends in .sqlite, .sqlite3 or .db (appended; "
+        "resumable; locked while a batch writes it); instances are recorded relative to the "
+        "folder holding the paths given",
+    )
     p.add_argument("--seeds", default="0", help="seeds, e.g. 0-4 or 0,3,7 (default 0)")
     p.add_argument(
         "--set",
@@ -284,7 +318,9 @@ def _batch_arguments(p: argparse.ArgumentParser, *, workers_default: int | None)
 
 def _add_batch(add: AddCommand) -> None:
     p = add(
-        "batch", "batch:cmd_batch", "plan many scenarios x seeds x settings on Dask, into a CSV"
+        "batch",
+        "batch:cmd_batch",
+        "plan many scenarios x seeds x settings on Dask, into a CSV or SQLite database",
     )
     p.add_argument("paths", nargs="+", metavar="SCENARIO_OR_DIR")
     _batch_arguments(p, workers_default=None)
@@ -311,9 +347,14 @@ def _add_bench_suite(add: AddCommand) -> None:
 
 
 def _add_summary(add: AddCommand) -> None:
-    p = add("summary", "batch:cmd_summary", "summarise a batch CSV per set; optionally plot it")
-    p.add_argument("csv")
+    p = add(
+        "summary",
+        "batch:cmd_summary",
+        "summarise a batch CSV (or SQLite database) per set; optionally plot it",
+    )
+    p.add_argument("csv", metavar="CSV_OR_SQLITE")
     p.add_argument("--plot", metavar="PNG", help="write a bar/box plot")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON document")
 
 
 def _add_generate(add: AddCommand) -> None:
@@ -321,13 +362,50 @@ def _add_generate(add: AddCommand) -> None:
     p = add(
         "generate", "generate:cmd_generate", "write a generated scenario (swap, crossing, random)"
     )
+    p.epilog = LIMITS
     p.add_argument("kind", choices=("swap", "crossing", "random"))
-    p.add_argument("-n", "--vehicles", type=int, required=True)
+    p.add_argument(
+        "-n",
+        "--vehicles",
+        type=whole(1, MAX_VEHICLES, " (the vehicle limit of a scenario)"),
+        required=True,
+        help=f"how many vehicles, 1 to {MAX_VEHICLES}",
+    )
     p.add_argument("-o", "--out", help="scenario file to write (default: print it)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--density", type=float, default=0.02, help="vehicles per m^2 (random)")
     p.add_argument("--obstacles", type=int, default=0, help="random circular obstacles (random)")
     p.add_argument("--radius", type=float, default=0.25, help="vehicle radius in m")
+
+
+def _add_export_ros(add: AddCommand) -> None:
+    p = add(
+        "export-ros",
+        "ros:cmd_export_ros",
+        "write a result as a ROS 2 bag (MCAP storage) for RViz, Foxglove and ros2 bag play",
+    )
+    p.epilog = (
+        "Per vehicle: one nav_msgs/msg/Path on /fleet/<id>/plan and the trajectory as "
+        "geometry_msgs/msg/PoseStamped on /fleet/<id>/pose, frame map. A path ending in .mcap "
+        "is one MCAP file, any other a rosbag2 folder. Needs the ros extra: "
+        "pip install 'fleetplan[ros]'."
+    )
+    p.add_argument("scenario")
+    p.add_argument("result")
+    p.add_argument("-o", "--out", required=True, metavar="BAG", help="e.g. plan.mcap")
+    p.add_argument(
+        "--start-time",
+        type=number(False),
+        default=0.0,
+        metavar="S",
+        help="the stamp of t = 0, s since the epoch (default 0)",
+    )
+
+
+def _add_schema(add: AddCommand) -> None:
+    # The names of fleetplan.model.schemas.SCHEMA_NAMES, spelled out: the parser stays light.
+    p = add("schema", "schema:cmd_schema", "print the JSON Schema of a scenario or result file")
+    p.add_argument("name", choices=("scenario", "result"))
 
 
 #: In the order ``fleetplan --help`` lists them.
@@ -344,6 +422,8 @@ COMMANDS: tuple[Callable[[AddCommand], None], ...] = (
     _add_bench_suite,
     _add_summary,
     _add_generate,
+    _add_export_ros,
+    _add_schema,
 )
 
 
@@ -361,27 +441,57 @@ def build_parser() -> argparse.ArgumentParser:
         prog="fleetplan",
         description="Collision-free paths and time-optimal trajectories for fleets of vehicles.",
         epilog=(
-            "Exit codes: 0 ok, 1 no feasible plan / verification failed, 2 bad input, "
-            "3 internal error, 130 interrupted."
+            "Global options -v and -q may come before or after the command. Exit codes: 0 ok, "
+            "1 no feasible plan / verification failed, 2 bad input, 3 internal error, "
+            "130 interrupted, 141 stdout closed by its reader (as with head). " + LIMITS
         ),
     )
     parser.add_argument("--version", action="version", version=f"fleetplan {__version__}")
+    _global_options(parser, "")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
     def add(name: str, runner: str, help_: str) -> argparse.ArgumentParser:
         module, handler = runner.split(":")
         p = sub.add_parser(name, help=help_, description=help_)
-        p.add_argument(
-            "-v",
-            "--verbose",
-            action="count",
-            default=0,
-            help="show the library's log messages (-vv: also debug messages)",
-        )
-        p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+        _global_options(p, AFTER)
         p.set_defaults(command_module=f"fleetplan.cli.{module}", handler=handler)
         return p
 
     for add_command in COMMANDS:
         add_command(add)
     return parser
+
+
+#: The destination suffix of the global options given after the subcommand.
+AFTER = "_after_command"
+
+
+def _global_options(parser: argparse.ArgumentParser, suffix: str) -> None:
+    """``-v`` and ``-q``, accepted before the subcommand and after it.
+
+    argparse lets a subcommand's values overwrite the main parser's, so those given after the
+    subcommand go to their own destinations (``suffix``) and :func:`parse_arguments` adds them
+    up: ``fleetplan -v plan x -v`` is ``-vv``.
+    """
+    parser.add_argument(
+        "-v",
+        "--verbose",
+        dest="verbose" + suffix,
+        action="count",
+        default=0,
+        help="show the library's log messages (-vv: also debug messages)",
+    )
+    parser.add_argument(
+        "-q", "--quiet", dest="quiet" + suffix, action="store_true", help="print nothing but errors"
+    )
+
+
+def parse_arguments(argv: Sequence[str] | None = None) -> argparse.Namespace:
+    """The parsed command line, global options merged wherever they were given; raises
+    SystemExit for ``--help``, ``--version`` and bad arguments (already reported)."""
+    args = build_parser().parse_args(argv)
+    after = vars(args)
+    args.verbose += after.pop("verbose" + AFTER, 0)
+    quiet_after = after.pop("quiet" + AFTER, False)
+    args.quiet = bool(args.quiet or quiet_after)
+    return args

@@ -1,8 +1,20 @@
 """``fleetplan plan``: plan a scenario (or a CL-CBS instance), write the result, print a table.
 
-Every output path is checked before the search: bad input must not cost a search, nor write. A
-first Ctrl-C stops the search, which returns its best plan so far; that plan is still written
-(exit code 130).
+Every output path is checked before the search: bad input must not cost a search, nor write.
+
+Ctrl-C: the first one prints "stopping, writing the best plan so far" on stderr (unless ``-q``)
+and stops the search, which returns its best plan so far; that plan is written and the exit code
+is 130. A second one during the search aborts at once (the old files stay, exit 130). Once the
+writing has begun, a second one is only acknowledged (the write finishes: a complete new file,
+exit 130) and a third aborts it (the old file stays whole: every file is written to a temporary
+and renamed). With ``--csv`` the JSON and the CSV are replaced together
+(:mod:`fleetplan.cli.outputs`). With ``--out -`` the result JSON is the only thing on stdout;
+the table, the progress bar and every message go to stderr.
+
+A plan that ends infeasible (not interrupted) is followed, on stderr, by one line naming the
+binding constraint and the change that quick re-plans found would make it feasible
+(:func:`fleetplan.search.diagnose.diagnose`), e.g. "binding constraint: separation (...);
+feasible with min_separation 0.9".
 """
 
 from __future__ import annotations
@@ -14,7 +26,6 @@ import signal
 import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from pathlib import Path
 from typing import Any
 
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -23,13 +34,14 @@ from fleetplan import planner
 from fleetplan.cli.clcbs import scenario_from_args
 from fleetplan.cli.errors import EXIT_INFEASIBLE, EXIT_INTERRUPTED, EXIT_OK, InputError
 from fleetplan.cli.inputs import check_writable, console, need_matplotlib, same_file
-from fleetplan.cli.tables import num, plan_table, violation_table
-from fleetplan.io.export import write_csv
+from fleetplan.cli.outputs import STDOUT, write_result
+from fleetplan.cli.tables import num, plan_table, print_table, violation_table
 from fleetplan.model.result import Plan
 from fleetplan.model.scenario import Scenario
+from fleetplan.search.diagnose import DIAGNOSE_SECONDS, diagnose
 from fleetplan.viz.plot import save_figures
 
-__all__ = ["cmd_plan", "progress_reporter", "sigint_sets_flag"]
+__all__ = ["Interrupts", "cmd_plan", "explain_infeasible", "progress_reporter", "sigint_sets_flag"]
 
 log = logging.getLogger("fleetplan.cli")
 
@@ -47,23 +59,27 @@ def cmd_plan(args: argparse.Namespace) -> int:
         sc.planner.particles,
         sc.planner.iterations,
     )
-    with sigint_sets_flag() as flag:
-        result = _search(sc, args, lambda: flag["stop"])
-        interrupted = flag["stop"]
+    with sigint_sets_flag(quiet=args.quiet) as flag:
+        result = _search(sc, args, lambda: flag.stop)
         log.info(
             "plan: makespan %s s, %s, %d violations%s",
             num(result.makespan),
             "feasible" if result.feasible else "NOT feasible",
             len(result.violations),
-            " (interrupted)" if interrupted else "",
+            " (interrupted)" if flag.stop else "",
         )
         # Still inside: a Ctrl-C now must not lose the plan that was just found.
-        out = _write_result(result, args)
+        flag.writing = True
+        out = write_result(result, args.out, args.csv)
+        log.info("wrote %s%s", out, f" and {args.csv}" if args.csv else "")
+        interrupted = flag.stop
     if args.plots:
         for path in save_figures(sc, result, args.plots):
             log.info("wrote %s", path)
     if not args.quiet:
-        _print_summary(result, out)
+        _print_summary(result, out, stderr=args.out == STDOUT)
+        if not result.feasible and not interrupted:
+            print(explain_infeasible(sc, result, args), file=sys.stderr)
     if interrupted:
         print("interrupted: wrote the best plan found so far", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -73,7 +89,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
 def _check_outputs(args: argparse.Namespace) -> None:
     """Refuse unwritable outputs, outputs that overwrite each other or the scenario, and figures
     without matplotlib."""
-    check_writable(args.out, "--out")
+    if args.out != STDOUT:
+        check_writable(args.out, "--out")
+    if args.csv == STDOUT:
+        raise InputError("--csv -: only --out can go to stdout; give the CSV a file path")
     if args.csv is not None:
         check_writable(args.csv, "--csv")
         if same_file(args.csv, args.out):
@@ -82,41 +101,50 @@ def _check_outputs(args: argparse.Namespace) -> None:
         check_writable(args.plots, "--plots", directory=True)
         need_matplotlib()
     for path, what in ((args.out, "--out"), (args.csv, "--csv")):
-        if path is not None and same_file(path, args.scenario):
+        if path not in (None, STDOUT) and same_file(path, args.scenario):
             raise InputError(f"{what} {path}: is the scenario file; choose another output path")
 
 
 def _search(sc: Scenario, args: argparse.Namespace, interrupted: Callable[[], bool]) -> Plan:
     """:func:`fleetplan.planner.plan` with the command's options, under a live progress bar when
-    stdout is a terminal (and ``--quiet`` is off)."""
+    the output it shares (stdout, or stderr with ``--out -``) is a terminal and ``--quiet`` is
+    off."""
     kwargs: dict[str, Any] = {
         "seed": args.seed,
         "dt": args.dt,
         "time_limit": args.time_limit,
         "interrupted": interrupted,
     }
-    progress, report = progress_reporter(not args.quiet and sys.stdout.isatty())
+    stderr = args.out == STDOUT
+    shown = not args.quiet and (sys.stderr if stderr else sys.stdout).isatty()
+    progress, report = progress_reporter(shown, stderr=stderr)
     if progress is None:
         return planner.plan(sc, **kwargs)
     with progress:
         return planner.plan(sc, progress=report, **kwargs)
 
 
-def _write_result(result: Plan, args: argparse.Namespace) -> Path:
-    """The result JSON (and the CSV if asked for); returns the JSON's path."""
-    out = result.to_json(args.out)
-    log.info("wrote %s", out)
-    if args.csv:
-        log.info("wrote %s", write_csv(result, args.csv))
-    return out
+def explain_infeasible(sc: Scenario, result: Plan, args: argparse.Namespace) -> str:
+    """What binds an infeasible plan and the change a quick re-plan (each at most
+    :data:`~fleetplan.search.diagnose.DIAGNOSE_SECONDS`, or ``--time-limit`` if shorter) shows
+    would make it feasible, as one line: "binding constraint: separation (...); feasible with
+    min_separation 0.9"."""
+    seconds = min(DIAGNOSE_SECONDS, args.time_limit or DIAGNOSE_SECONDS)
+    log.info("infeasible: re-planning with each constraint relaxed (at most %g s each)", seconds)
+
+    def replan(relaxed: Scenario, limit: float) -> Plan:
+        return planner.plan(relaxed, seed=args.seed, dt=args.dt, time_limit=limit)
+
+    return diagnose(sc, result, replan, seconds=seconds).summary()
 
 
-def _print_summary(result: Plan, out: Path) -> None:
-    """The vehicle table, the broken constraints, the search's figures, where the result went."""
-    out_console = console()
-    out_console.print(plan_table(result))
+def _print_summary(result: Plan, out: str, stderr: bool) -> None:
+    """The vehicle table, the broken constraints, the search's figures, where the result went
+    (on stdout, or on ``stderr``)."""
+    out_console = console(stderr=stderr)
+    print_table(out_console, plan_table(result))
     if result.violations:
-        out_console.print(violation_table(result))
+        print_table(out_console, violation_table(result))
     info = result.planner
     out_console.print(
         f"method {info.get('method')}, seed {info.get('seed')}, "
@@ -127,9 +155,17 @@ def _print_summary(result: Plan, out: Path) -> None:
     out_console.print(f"wrote {out}")
 
 
-def progress_reporter(enabled: bool) -> tuple[Progress | None, ProgressReport | None]:
-    """A rich progress bar showing stage, iteration, best makespan and feasibility, and the
-    ``progress`` callback that feeds it; ``(None, None)`` when not ``enabled``."""
+def progress_reporter(
+    enabled: bool, stderr: bool = False
+) -> tuple[Progress | None, ProgressReport | None]:
+    """A rich progress bar (on stdout, or ``stderr``) showing stage, iteration, best makespan
+    and feasibility, and the ``progress`` callback that feeds it; ``(None, None)`` when not
+    ``enabled``.
+
+    The search reports one stage name for several swarms in turn (the rounds of 8, 20 and 40
+    iterations of ``alone <id>``), so every report sets the total as well as the count: a bar
+    never shows more done than its total.
+    """
     if not enabled:
         return None, None
     progress = Progress(
@@ -139,7 +175,7 @@ def progress_reporter(enabled: bool) -> tuple[Progress | None, ProgressReport | 
         TextColumn("best {task.fields[best]}"),
         TextColumn("{task.fields[status]}"),
         TimeElapsedColumn(),
-        console=console(),
+        console=console(stderr=stderr),
         transient=True,
     )
     tasks: dict[str, Any] = {}
@@ -149,6 +185,7 @@ def progress_reporter(enabled: bool) -> tuple[Progress | None, ProgressReport | 
             tasks[stage] = progress.add_task("", total=total, stage=stage, best="-", status="")
         progress.update(
             tasks[stage],
+            total=max(total, k),
             completed=k,
             best=f"{best:.3f} s" if math.isfinite(best) else "-",
             status="[green]feasible" if feasible else "[yellow]not feasible yet",
@@ -157,20 +194,48 @@ def progress_reporter(enabled: bool) -> tuple[Progress | None, ProgressReport | 
     return progress, report
 
 
-@contextmanager
-def sigint_sets_flag() -> Iterator[dict[str, bool]]:
-    """While active, a first Ctrl-C only sets ``flag["stop"]`` (the search polls it and returns
-    its best plan so far); a second one raises KeyboardInterrupt at once."""
-    flag = {"stop": False}
+class Interrupts:
+    """The SIGINT handler of ``plan`` and what it has seen (see the module docstring).
 
-    def on_sigint(signum: int, frame: Any) -> None:
-        if flag["stop"]:
+    ``stop``: a Ctrl-C came (the search polls it and returns its best plan so far);
+    ``writing``: set once the result is being written, after which a Ctrl-C is acknowledged and
+    only the second one aborts. Messages go to stderr unless ``quiet``.
+    """
+
+    def __init__(self, quiet: bool = False) -> None:
+        self.quiet = quiet
+        self.presses = 0
+        self.presses_writing = 0
+        self.writing = False
+
+    @property
+    def stop(self) -> bool:
+        return self.presses > 0
+
+    def say(self, text: str) -> None:
+        if not self.quiet:
+            print(text, file=sys.stderr, flush=True)
+
+    def __call__(self, signum: int, frame: Any) -> None:
+        self.presses += 1
+        if self.writing:
+            self.presses_writing += 1
+            if self.presses_writing > 1:
+                raise KeyboardInterrupt
+            self.say("still writing the plan; Ctrl-C once more aborts it (the old file stays)")
+        elif self.presses == 1:
+            self.say("stopping, writing the best plan so far (Ctrl-C again aborts without it)")
+        else:
             raise KeyboardInterrupt
-        flag["stop"] = True
-        log.info("Ctrl-C: stopping the search (press again to abort)")
 
+
+@contextmanager
+def sigint_sets_flag(quiet: bool = False) -> Iterator[Interrupts]:
+    """While active, Ctrl-C goes to an :class:`Interrupts` (yielded): a first one only sets its
+    ``stop``, a second one raises KeyboardInterrupt (once ``writing``: the third)."""
+    flag = Interrupts(quiet)
     try:
-        previous = signal.signal(signal.SIGINT, on_sigint)
+        previous = signal.signal(signal.SIGINT, flag)
     except ValueError:  # not the main thread (main() called from a worker): no handler
         previous = None
     try:

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from fleetplan.model.result import Plan, VehicleTrajectory
+from fleetplan.viz.mapimage import draw_map
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -24,6 +25,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "INFLATED_EDGE",
+    "MAP_OUTLINE",
     "OBSTACLE_FACE",
     "Color",
     "Fleet",
@@ -40,6 +42,7 @@ __all__ = [
 
 OBSTACLE_FACE = "0.55"
 INFLATED_EDGE = "0.35"
+MAP_OUTLINE = (0.75, 0.3, 0.0, 0.9)  # RGBA: the planner's map polygons over the map picture
 #: RGBA, each in [0, 1].
 Color = tuple[float, float, float, float]
 
@@ -134,7 +137,11 @@ def arrow_length(scenario: Scenario, plan: Plan) -> float:
 
 def draw_environment(ax: Axes, scenario: Scenario) -> None:
     """Workspace rectangle, obstacles filled, and their outlines inflated by the largest vehicle
-    radius (the region a vehicle centre must avoid) dashed."""
+    radius (the region a vehicle centre must avoid) dashed.
+
+    With a ``map:`` the map picture lies beneath everything, and the obstacles made of it are
+    outlined (not filled, which would hide the cells; not inflated, which would cost a buffer
+    of every polygon of a large map)."""
     from matplotlib import patches as mpatches
 
     if scenario.workspace is not None:
@@ -151,8 +158,13 @@ def draw_environment(ax: Axes, scenario: Scenario) -> None:
                 zorder=1,
             )
         )
+    site = getattr(scenario, "site_map", None)
+    if site is not None:
+        draw_map(ax, site.grid)
+        _draw_map_outlines(ax, [p.shapely() for p in site.polygons])
     inflate = max_radius(scenario)
-    for k, obstacle in enumerate(scenario.obstacles):
+    own = scenario.own_obstacles if site is not None else scenario.obstacles
+    for k, obstacle in enumerate(own):
         _draw_obstacle(ax, obstacle, "obstacle" if k == 0 else None)
         if inflate > 0.0:
             for n, exterior in enumerate(_exteriors(obstacle.shapely().buffer(inflate))):
@@ -168,6 +180,24 @@ def draw_environment(ax: Axes, scenario: Scenario) -> None:
                         label=f"inflated by {inflate:g} m" if k == 0 and n == 0 else None,
                     )
                 )
+
+
+def _draw_map_outlines(ax: Axes, shapes: Sequence[Any]) -> None:
+    """The polygons the planner made of the map's cells, as one collection of thin outlines."""
+    from matplotlib.collections import PolyCollection
+
+    rings = [ring for shape in shapes for ring in _exteriors(shape)]
+    if rings:
+        ax.add_collection(
+            PolyCollection(
+                rings,
+                facecolors="none",
+                edgecolors=MAP_OUTLINE,
+                linewidths=0.7,
+                zorder=2,
+                label="map obstacle",
+            )
+        )
 
 
 def _draw_obstacle(ax: Axes, obstacle: Any, label: str | None) -> None:
