@@ -73,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", default="0", help="seeds, e.g. 0-1 (default 0)")
     args = parser.parse_args(argv)
 
-    from fleetplan.batch.runner import expand_paths, parse_seeds
+    from fleetplan.batch.inputs import expand_paths, parse_seeds
 
     if not args.dir.is_dir():
         print(f"{args.dir}: not a folder (pass one with scenario files)", file=sys.stderr)

@@ -24,6 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from fleetplan.model.scenario import Scenario
+from fleetplan.planner import compile_problem, plan
+from fleetplan.search.context import SearchContext
+from fleetplan.search.cost import FleetCost
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_SCENARIO = ROOT / "examples" / "scenarios" / "paper.yaml"
@@ -50,21 +53,17 @@ def load(path: Path | None) -> tuple[Scenario, str]:
     return Scenario.from_dict(PAPER), "built-in dict (paper.yaml not found)"
 
 
-def joint_fleet_cost(scenario: Scenario):
+def joint_fleet_cost(scenario: Scenario) -> FleetCost:
     """The FleetCost of the joint search, built as ``planner.plan`` builds it."""
-    from fleetplan.planner import SearchContext
-
-    cfg = scenario.planner
-    n = len(scenario.vehicles)
-    ctx = SearchContext.build(scenario, cfg.seed)
-    if cfg.timing != "off":  # plan() then searches delays and speed scales too
-        ctx.encodings = [e.with_timing(True, 1.0) for e in ctx.encodings]
-    return ctx.fleet_cost(list(range(n)))
+    problem = compile_problem(scenario)
+    ctx = SearchContext.start(problem, scenario.planner.seed)
+    encodings = problem.encodings
+    if problem.timing:  # plan() then searches delays and speed scales too
+        encodings = tuple(e.with_timing(True, 1.0) for e in encodings)
+    return ctx.fleet_cost(encodings, range(problem.size))
 
 
 def time_plans(scenario: Scenario, seeds: list[int], repeat: int) -> list[dict]:
-    from fleetplan.planner import plan
-
     runs = []
     for seed in seeds:
         for _ in range(repeat):

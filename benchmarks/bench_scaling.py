@@ -6,9 +6,10 @@ prioritised planning beyond three vehicles) and a per-plan time limit, verifies 
 independently, and reports per size: the success rate (feasible and verified), the median plan
 time and the median makespan ratio (makespan / largest time alone) of the successful plans.
 
-Writes one row per plan to ``benchmarks/results/scaling.csv`` and a log-log figure of plan time
-against N with a reference slope-2 (quadratic) line to ``docs/scaling.png``. Single-threaded:
-BLAS and OpenMP are pinned to one thread before numpy is imported.
+Writes one row per plan to ``benchmarks/results/scaling_YYYY-MM-DD.csv`` (today's date) and a
+log-log figure of plan time against N with a reference slope-2 (quadratic) line to
+``docs/scaling.png``. Single-threaded: BLAS and OpenMP are pinned to one thread before numpy is
+imported.
 
     .venv/bin/python benchmarks/bench_scaling.py [--seeds K] [--sizes 5 10 20] [--time-limit S]
         [--seeds-for 100:3] [--limit-for 100:300]
@@ -26,12 +27,14 @@ import csv
 import math
 import statistics
 import time
+from datetime import date
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-CSV_PATH = ROOT / "benchmarks" / "results" / "scaling.csv"
+#: Result files are named by what they measure and the day they were measured.
+CSV_PATH = ROOT / "benchmarks" / "results" / f"scaling_{date.today():%Y-%m-%d}.csv"
 PLOT_PATH = ROOT / "docs" / "scaling.png"
 FIELDS = (
     "n_vehicles",
@@ -167,7 +170,8 @@ def plot(rows: list[dict], summary: list[dict], path: Path, ax=None):
     return ax
 
 
-def main(argv: list[str] | None = None) -> int:
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    """The command line; ``seeds_for`` and ``limit_for`` become dicts by fleet size."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
         "--seeds", type=int, default=10, help="seeds 0 .. K-1 per size (default 10)"
@@ -213,7 +217,28 @@ def main(argv: list[str] | None = None) -> int:
         limit_for = {int(a): float(b) for a, b in (x.split(":") for x in args.limit_for)}
     except ValueError:
         parser.error("--seeds-for and --limit-for take N:K")
+    args.seeds_for, args.limit_for = seeds_for, limit_for
+    return args
 
+
+def print_summary(summary: list[dict]) -> None:
+    """Per size: runs, success rate, median and slowest plan time, median makespan ratio."""
+    print()
+    print(
+        f"{'N':>5} {'runs':>5} {'success':>8} {'median plan s':>14} {'max plan s':>11} "
+        f"{'median ratio':>13} {'hit limit':>9}"
+    )
+    for s in summary:
+        print(
+            f"{s['n']:>5} {s['runs']:>5} {s['success']:>8.0%} {s['plan_s']:>14.2f} "
+            f"{s['max_plan_s']:>11.2f} {s['ratio']:>13.3f} {s['stopped']:>9}"
+        )
+    print(f"\nlog-log slope of median plan time against N: {fitted_slope(summary):.2f}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    seeds_for, limit_for = args.seeds_for, args.limit_for
     print(
         f"random scenes, sizes {args.sizes}, seeds 0..{args.seeds - 1}, "
         f"time limit {args.time_limit:g} s per plan, threads: 1"
@@ -232,17 +257,7 @@ def main(argv: list[str] | None = None) -> int:
         write_csv(rows, args.csv)  # after every size: a long run leaves partial results
 
     summary = summarise(rows)
-    print()
-    print(
-        f"{'N':>5} {'runs':>5} {'success':>8} {'median plan s':>14} {'max plan s':>11} "
-        f"{'median ratio':>13} {'hit limit':>9}"
-    )
-    for s in summary:
-        print(
-            f"{s['n']:>5} {s['runs']:>5} {s['success']:>8.0%} {s['plan_s']:>14.2f} "
-            f"{s['max_plan_s']:>11.2f} {s['ratio']:>13.3f} {s['stopped']:>9}"
-        )
-    print(f"\nlog-log slope of median plan time against N: {fitted_slope(summary):.2f}")
+    print_summary(summary)
     write_csv(rows, args.csv)
     plot(rows, summary, args.plot)
     print(f"wrote {args.csv} and {args.plot}")

@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 from fleetplan.geometry.obstacles import ObstacleField
-from fleetplan.io.clcbs import load_scenario
+from fleetplan.model.scenario import Scenario
 from fleetplan.routing.via import boxed_in
 
 SETS = [
@@ -39,8 +39,10 @@ def main() -> int:
         files = files[:count]
         boxed = []
         for path in files:
-            sc = load_scenario(path)
-            found = boxed_in(sc, ObstacleField.from_scenario(sc))
+            sc = Scenario.from_file(path)  # a CL-CBS instance, converted with the defaults
+            limits = [sc.vehicle_limits(i) for i in range(len(sc.vehicles))]
+            field = ObstacleField.from_model(sc.obstacles, sc.workspace)
+            found = boxed_in(sc.vehicles, limits, field)
             if found:
                 boxed.append((path.name, found))
         print(f"{name}: {len(boxed)} of {len(files)} instances with a boxed-in car")
