@@ -52,9 +52,10 @@ METHODS = ("auto", "joint", "prioritized")
 #: fine profiles, sampling on the common grid and the final check took 8e-6 s per vehicle and
 #: result sample alone (50 vehicles, 6200 samples: 2.5 s), and up to twice that in a batch
 #: beside another worker; for a makespan guessed at 2 x the longest time alone, at most
-#: ``BUILD_RESERVE_MAX`` of the limit.
+#: ``BUILD_RESERVE_MAX`` of the limit. A build that needs more than its reserve gives up fine
+#: grids to end by the limit all the same (:mod:`fleetplan.search.pacing`).
 BUILD_SECONDS_PER_SAMPLE = 1.6e-5
-BUILD_RESERVE_MAX = 0.2
+BUILD_RESERVE_MAX = 0.3
 
 Strategy = Callable[[SearchContext, Candidate, FloatArray, Sequence[int]], Outcome]
 STRATEGIES: dict[str, Strategy] = {"joint": joint_strategy, "prioritized": prioritized_strategy}
@@ -83,6 +84,7 @@ def plan(
     time_limit: float | None = None,
     progress: ProgressFn | None = None,
     interrupted: Callable[[], bool] | None = None,
+    output_s_per_sample: float = 0.0,
 ) -> Plan:
     """Plan every vehicle of ``scenario``; returns a frozen :class:`fleetplan.model.result.Plan`.
 
@@ -90,21 +92,22 @@ def plan(
     common time grid (at most; it is shrunk so the grid ends exactly at the makespan);
     ``method`` overrides ``scenario.planner.method``; ``time_limit`` (s) ends the search with the
     best plan so far; ``interrupted()`` returning True does the same (Ctrl-C in the CLI).
+    The plan is then returned by the limit (or about a second after the interrupt), sampled
+    more coarsely than ``dt`` if time is short (``planner["build_paced"]``), counting
+    ``output_s_per_sample`` (s) per vehicle and sample that the caller spends on it after.
     """
     start_clock = time.perf_counter()
     cfg = scenario.planner
     seed = cfg.seed if seed is None else int(seed)
     method = cfg.method if method is None else method
-    if method not in METHODS:
-        raise ValueError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
-    if not (np.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt: must be a positive number of seconds, got {dt!r}")
+    _check_options(method, dt, output_s_per_sample)
     limit = time_limit if time_limit is not None else cfg.time_limit
     problem = compile_problem(scenario)
     if method == "auto":
         method = "joint" if problem.size <= JOINT_MAX else "prioritized"
     deadline = start_clock + (limit if limit is not None else np.inf)
-    ctx = SearchContext.start(problem, seed, Budget(deadline, interrupted), progress)
+    budget = Budget(deadline, interrupted, end=deadline, output_s_per_sample=output_s_per_sample)
+    ctx = SearchContext.start(problem, seed, budget, progress)
     solo = solo_optimum(ctx)
     ctx, record = _reserve_build_time(ctx, limit, solo.times, dt)
     record = replace(record, boxed_in=_warn_boxed_in(problem))
@@ -134,6 +137,15 @@ def plan(
     return replace(built.plan, planner=info)
 
 
+def _check_options(method: str, dt: float, output_s_per_sample: float) -> None:
+    if method not in METHODS:
+        raise ValueError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt: must be a positive number of seconds, got {dt!r}")
+    if not (np.isfinite(output_s_per_sample) and output_s_per_sample >= 0):
+        raise ValueError(f"output_s_per_sample: must be >= 0 s, got {output_s_per_sample!r}")
+
+
 def _reserve_build_time(
     ctx: SearchContext, limit: float | None, solo_time: FloatArray, dt: float
 ) -> tuple[SearchContext, StageRecord]:
@@ -159,10 +171,13 @@ def _search_and_build(
     involved: list[int] = []
     ids = ctx.problem.ids
     for attempt in range(MARGIN_RETRIES + 1):
-        outcome = strategy(ctx, start, solo_time, involved)
+        if ctx.should_stop():  # out of time already: the paths alone are the best so far
+            outcome = Outcome(start, StageRecord())
+        else:
+            outcome = strategy(ctx, start, solo_time, involved)
         record = record.merged(outcome.record)
         built = build_plan(ctx, outcome.candidate, dt, record.prioritized_failures or 0)
-        record = replace(record, final_timing=built.timing)
+        record = replace(record, final_timing=built.timing, build_paced=built.paced)
         violations = built.plan.violations
         close = [v for v in violations if v.kind in REPAIRABLE and v.amount < SMALL_MISS]
         if built.plan.feasible or len(close) != len(violations) or ctx.should_stop():

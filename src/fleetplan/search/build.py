@@ -7,6 +7,8 @@ time, clearance, curvature); any violation is reported with the vehicles, time a
 
 from __future__ import annotations
 
+import logging
+import time
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -17,6 +19,7 @@ from fleetplan.geometry.encoding import VehicleEncoding
 from fleetplan.model.limits import Limits
 from fleetplan.model.result import Plan, Samples, VehicleTrajectory, Violation
 from fleetplan.motion.profile import (
+    DEFAULT_DS,
     VelocityProfile,
     fine_nodes_per_piece,
     profile_on_grid,
@@ -24,8 +27,11 @@ from fleetplan.motion.profile import (
 )
 from fleetplan.search.candidate import Candidate
 from fleetplan.search.context import SearchContext
-from fleetplan.search.cost import interval_min_distance, search_nodes
+from fleetplan.search.cost import search_nodes
+from fleetplan.search.pacing import BuildClock, ProfilePacer, affordable_steps
+from fleetplan.search.proximity import proximity
 
+log = logging.getLogger(__name__)
 FloatArray = NDArray[np.float64]
 TIMINGS = ("fine", "search")
 
@@ -46,10 +52,13 @@ class VehiclePlan:
 
 @dataclass(frozen=True)
 class BuiltPlan:
-    """The final plan and the timing it drives: ``"fine"`` or ``"search"`` (see build_plan)."""
+    """The final plan and the timing it drives: ``"fine"`` or ``"search"`` (see build_plan);
+    ``paced``: what a build short of time gave up (the coarsest profile grid spacing, m, and
+    the common time grid's spacing, s), None when it gave up nothing."""
 
     plan: Plan
     timing: str
+    paced: dict[str, float] | None = None
 
 
 def vehicle_plan(
@@ -58,35 +67,44 @@ def vehicle_plan(
     limits: Limits,
     nodes_per_piece: int,
     timing: str = "fine",
+    ds: float = DEFAULT_DS,
 ) -> VehiclePlan:
     """The path and profile of decision vector ``x`` ``(dim,)`` on route shape ``encoding``.
 
-    ``timing="fine"``: the minimum-time profile on the fine final grid (about 2 mm). ``"search"``:
-    the search grid's profile (:func:`search_grid_profile`: the same timing the search checked for
-    separation, except where a curvature peak fell between its samples), mapped onto the curve
-    through a fine grid; ``nodes_per_piece`` is the search's (see search.cost.search_nodes).
+    ``timing="fine"``: the minimum-time profile on the fine final grid (about ``ds`` = 2 mm).
+    ``"search"``: the search grid's profile (:func:`search_grid_profile`: the same timing the
+    search checked for separation, except where a curvature peak fell between its samples),
+    mapped onto the curve through a fine grid; ``nodes_per_piece`` is the search's (see
+    search.cost.search_nodes).
     """
     if timing not in TIMINGS:
         raise ValueError(f"timing: must be one of {', '.join(TIMINGS)}, got {timing!r}")
     cp, delay, scale = encoding.decode(np.asarray(x)[None])
     path = BezierPath(cp[0], encoding.directions)
     if timing == "search":
-        prof = search_grid_profile(path, limits, search_nodes(nodes_per_piece, path.pieces))
+        prof = search_grid_profile(path, limits, search_nodes(nodes_per_piece, path.pieces), ds)
     else:
-        prof = time_optimal_profile(path, limits)
+        prof = time_optimal_profile(path, limits, ds=ds)
     return VehiclePlan(path, prof, float(delay[0]), float(scale[0]))
 
 
-def vehicle_plans(ctx: SearchContext, cand: Candidate, timing: str = "fine") -> list[VehiclePlan]:
-    """:func:`vehicle_plan` of every vehicle of ``cand``."""
+def vehicle_plans(
+    ctx: SearchContext, cand: Candidate, timing: str = "fine", pacer: ProfilePacer | None = None
+) -> list[VehiclePlan]:
+    """:func:`vehicle_plan` of every vehicle of ``cand``; paced by ``pacer`` (see
+    :mod:`fleetplan.search.pacing`: coarser profile grids when time is short)."""
     nodes = ctx.cost.nodes_per_piece
-    return [
-        vehicle_plan(enc, x, lim, nodes, timing)
-        for enc, x, lim in zip(cand.encodings, cand.xs, ctx.problem.limits)
-    ]
+    pacer = pacer or ProfilePacer(BuildClock(), ctx.problem.size)
+    plans = []
+    for enc, x, lim in zip(cand.encodings, cand.xs, ctx.problem.limits):
+        plans.append(vehicle_plan(enc, x, lim, nodes, timing, pacer.ds))
+        pacer.built()
+    return plans
 
 
-def search_grid_profile(path: BezierPath, limits: Limits, nodes_per_piece: int) -> VelocityProfile:
+def search_grid_profile(
+    path: BezierPath, limits: Limits, nodes_per_piece: int, ds: float = DEFAULT_DS
+) -> VelocityProfile:
     """The search grid's profile of ``path``, made safe between its samples, on the curve.
 
     The grid is the search's (``nodes_per_piece`` nodes per piece, the same arc lengths), with
@@ -97,7 +115,7 @@ def search_grid_profile(path: BezierPath, limits: Limits, nodes_per_piece: int) 
     """
     yaw = limits.yaw_rate_max is not None
     coarse = discretise(path.segments, nodes_per_piece, path.directions, yaw=yaw, extra_samples=29)
-    fine = _matched_geometry(path.grid(fine_nodes_per_piece(path, limits), yaw=yaw), coarse)
+    fine = _matched_geometry(path.grid(fine_nodes_per_piece(path, limits, ds), yaw=yaw), coarse)
     return profile_on_grid(path, coarse, limits, geometry=fine)
 
 
@@ -127,31 +145,59 @@ def build_plan(ctx: SearchContext, cand: Candidate, dt: float, failures: int = 0
     The fine profiles are a little faster than the search grid's, and so run a little off the
     timing the search checked: after 30 s of driving that can be decimetres. When that breaks
     the plan, the search-grid profiles (see :func:`vehicle_plan`) are used instead, whose timing
-    is the checked one. ``failures``: vehicles the search found no feasible plan for.
+    is the checked one. ``failures``: vehicles the search found no feasible plan for. With a
+    time limit or an interrupt the build is paced (:mod:`fleetplan.search.pacing`): it ends by
+    the limit, giving up fine grids first, and tries the search's timing only if time is left.
     """
-    result = assemble_plan(ctx, vehicle_plans(ctx, cand), dt)
+    clock = BuildClock.of(ctx.budget)
+    started = time.perf_counter()
+    pacer = ProfilePacer(clock, ctx.problem.size)
+    result = assemble_plan(ctx, vehicle_plans(ctx, cand, pacer=pacer), dt, clock)
+    first = BuiltPlan(result, "fine", _paced(pacer, result, dt))
     if result.feasible:
-        return BuiltPlan(result, "fine")
+        return first
     # Out of time with vehicles the search found no feasible plan for: the search's timing
     # cannot make the plan feasible either, and building it would overrun the time limit.
     if ctx.should_stop() and failures > 0:
-        return BuiltPlan(result, "fine")
-    alt = assemble_plan(ctx, vehicle_plans(ctx, cand, timing="search"), dt)
+        return first
+    if clock.left() < 1.5 * (time.perf_counter() - started):
+        return first  # no time for a second build
+    pacer = ProfilePacer(clock, ctx.problem.size)
+    alt = assemble_plan(ctx, vehicle_plans(ctx, cand, "search", pacer), dt, clock)
     if alt.feasible or _total_violation(alt) < _total_violation(result):
-        return BuiltPlan(alt, "search")
-    return BuiltPlan(result, "fine")
+        return BuiltPlan(alt, "search", _paced(pacer, alt, dt))
+    return first
+
+
+def _paced(pacer: ProfilePacer, plan: Plan, dt: float) -> dict[str, float] | None:
+    """What the build of ``plan`` gave up for time (see :class:`BuiltPlan`), or None."""
+    if pacer.level == 0 and plan.dt <= dt * (1.0 + 1e-9):
+        return None
+    return {"profile_ds_m": pacer.ds, "dt_s": plan.dt}
 
 
 def _total_violation(plan: Plan) -> float:
     return float(sum(v.amount if np.isfinite(v.amount) else 1e9 for v in plan.violations))
 
 
-def assemble_plan(ctx: SearchContext, plans: list[VehiclePlan], dt: float) -> Plan:
-    """Sample ``plans`` on one common time grid and run the planner's own final check."""
+def assemble_plan(
+    ctx: SearchContext, plans: list[VehiclePlan], dt: float, clock: BuildClock | None = None
+) -> Plan:
+    """Sample ``plans`` on one common time grid and run the planner's own final check; the
+    grid is coarser than ``dt`` only when ``clock`` has not the time for it."""
     finish = np.array([vp.finish for vp in plans])
     makespan = float(finish.max()) if np.all(np.isfinite(finish)) else float("inf")
     horizon = makespan if np.isfinite(makespan) else 0.0
     steps = max(1, int(np.ceil(horizon / dt - 1e-9)))
+    if clock is not None:
+        fits = affordable_steps(clock, steps, len(plans), plans[0].profile)
+        if fits < steps:
+            log.warning(
+                "out of time: the plan is sampled every %.3g s instead of every %.3g s (dt)",
+                horizon / fits,
+                dt,
+            )
+            steps = fits
     t = np.linspace(0.0, horizon, steps + 1)
     trajectories = [_trajectory(spec_id, vp, t) for spec_id, vp in zip(ctx.problem.ids, plans)]
     violations, closest = final_check(ctx, trajectories, plans, t)
@@ -209,37 +255,29 @@ def separation_violations(
 ) -> tuple[list[Violation], float]:
     """Pairs closer than their separation between samples ``pos`` ``(V, K, 2)`` (each vehicle
     along its chord, minus the bound a dt^2 / 8 on its distance from it), and the closest
-    sampled approach (m)."""
-    violations: list[Violation] = []
+    sampled approach (m); pairs far apart are skipped by bounding boxes (see
+    :mod:`fleetplan.search.proximity`)."""
     dt = float(t[1] - t[0]) if t.size > 1 else 0.0
     dev = np.array([s.a_bound for s in ctx.problem.specs]) * dt * dt / 8.0
     sep = ctx.problem.separation
-    closest = float("inf")
-    n = len(trajs)
-    for i in range(n):
-        for j in range(i + 1, n):
-            rel = pos[i] - pos[j]
-            closest = min(closest, float(np.linalg.norm(rel, axis=-1).min()))
-            if rel.shape[0] < 2:
-                continue
-            dmin = interval_min_distance(rel) - dev[i] - dev[j]
-            gap = dmin - sep[i, j]
-            k = int(np.argmin(gap))
-            if gap[k] < -1e-9:
-                a, b = trajs[i].id, trajs[j].id
-                mid = 0.5 * (pos[i, k] + pos[j, k])
-                violations.append(
-                    Violation(
-                        "separation",
-                        (a, b),
-                        float(t[k]),
-                        (float(mid[0]), float(mid[1])),
-                        float(-gap[k]),
-                        f"{a} and {b} come {dmin[k]:.3f} m apart at "
-                        f"t = {t[k]:.2f} s (need {sep[i, j]:.3f} m)",
-                    )
-                )
-    return violations, closest
+    near = proximity(pos, sep, dev)
+    violations = []
+    for miss in near.misses:
+        i, j, k = miss.i, miss.j, miss.k
+        a, b = trajs[i].id, trajs[j].id
+        mid = 0.5 * (pos[i, k] + pos[j, k])
+        violations.append(
+            Violation(
+                "separation",
+                (a, b),
+                float(t[k]),
+                (float(mid[0]), float(mid[1])),
+                -miss.gap,
+                f"{a} and {b} come {miss.distance:.3f} m apart at "
+                f"t = {t[k]:.2f} s (need {sep[i, j]:.3f} m)",
+            )
+        )
+    return violations, near.closest
 
 
 def vehicle_violations(

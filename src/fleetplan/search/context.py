@@ -34,10 +34,15 @@ FEASIBLE_BELOW = 1e3
 @dataclass(frozen=True)
 class Budget:
     """When the search stops: at ``deadline`` (``time.perf_counter`` seconds; inf: never) or
-    as soon as ``interrupted()`` returns True."""
+    as soon as ``interrupted()`` returns True. ``end`` (s, the same clock) is when the final
+    plan must be built: the time limit; the search's deadline is earlier by the build's
+    reserve. ``output_s_per_sample``: what the caller spends per vehicle and sample of the
+    plan after it is returned (writing it), counted in the build's time."""
 
     deadline: float = float("inf")
     interrupted: Callable[[], bool] | None = None
+    end: float = float("inf")
+    output_s_per_sample: float = 0.0
 
     @property
     def limited(self) -> bool:

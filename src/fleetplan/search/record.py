@@ -26,6 +26,7 @@ class StageRecord:
     refine_rounds_improved: int | None = None
     replan_rounds_improved: int | None = None
     final_timing: str | None = None
+    build_paced: dict[str, float] | None = None
     margin_retries: int | None = None
     search_margin_m: float | None = None
 

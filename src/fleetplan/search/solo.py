@@ -14,11 +14,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fleetplan.geometry.encoding import VehicleEncoding
+from fleetplan.motion.profile import DEFAULT_DS
 from fleetplan.routing.via import candidate_encodings
 from fleetplan.search.build import vehicle_plan
 from fleetplan.search.candidate import Candidate
 from fleetplan.search.context import SearchContext
 from fleetplan.search.cost import FleetCost, Traffic
+from fleetplan.search.pacing import PROFILE_DS_M
 
 FloatArray = NDArray[np.float64]
 
@@ -73,7 +75,13 @@ def solo_optimum(ctx: SearchContext) -> SoloResult:
         clock = now
         chosen.append(best)
         nodes = ctx.cost.nodes_per_piece
-        times[i] = vehicle_plan(best.encoding, best.x, problem.limits[i], nodes).finish
+        if ctx.should_stop():
+            # Out of time: the search grid's time (the fleet search profiles it anyway).
+            times[i] = ctx.finish(i, best.encoding, best.x)
+            continue
+        # Behind time, the time alone on a coarser grid (a fine profile costs milliseconds).
+        ds = DEFAULT_DS if effort >= 1.0 else PROFILE_DS_M[1]
+        times[i] = vehicle_plan(best.encoding, best.x, problem.limits[i], nodes, ds=ds).finish
     best_plan = Candidate.of([c.encoding for c in chosen], [c.x for c in chosen])
     return SoloResult(best_plan, times)
 
@@ -82,14 +90,17 @@ def best_shape(ctx: SearchContext, i: int, effort: float = 1.0) -> ShapeChoice:
     """Vehicle i's best route shape alone; the first shape is its initial route (with its
     keep-right via-point for head-on pairs)."""
     problem = ctx.problem
+    if ctx.should_stop():  # out of time: the initial route shape, unsearched
+        fc = ctx.solo_cost(i, problem.encodings[i])
+        return ShapeChoice(float(fc(fc.initial()[None])[0]), fc.initial(), problem.encodings[i])
     extra = candidate_encodings(problem.vehicles[i], problem.limits[i], problem.obstacles)[1:]
     cands = [problem.encodings[i], *extra]
-    if ctx.should_stop():  # out of time: the first route shape, unsearched
-        fc = ctx.solo_cost(i, cands[0])
-        return ShapeChoice(float(fc(fc.initial()[None])[0]), fc.initial(), cands[0])
     if len(cands) == 1 and cands[0].dim == 2:
         fc = ctx.solo_cost(i, cands[0])
-        x, cost = zoom_grid(fc)
+        # Behind time (effort < 1), a coarser grid and fewer zooms: 2520 evaluations at full
+        # effort, 630 at the least.
+        n, starts, rounds = (24, 6, 4) if effort >= 1.0 else (12, 2, 3)
+        x, cost = zoom_grid(fc, n, starts, rounds)
         ctx.counters.evaluations += fc.evaluations
         return ShapeChoice(cost, x, cands[0])
     return successive_halving(ctx, i, cands, effort=effort)

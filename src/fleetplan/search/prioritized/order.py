@@ -35,20 +35,21 @@ def priority_order(
 
 def blocking_scores(ctx: SearchContext, alone: Candidate) -> FloatArray:
     """Per vehicle ``(V,)``: paths alone (``alone``) of others near its start minus paths of
-    others near its goal."""
+    others near its goal (one path against every start and goal at once: V passes, not V^2)."""
     problem = ctx.problem
     n = problem.size
-    pts = [ctx.track(i, alone.encodings[i], alone.xs[i]).grid.points[0] for i in range(n)]
+    starts = np.asarray(problem.starts[:, :2], dtype=float)  # (V, 2)
+    goals = np.asarray(problem.goals[:, :2], dtype=float)
     score = np.zeros(n)
-    for i in range(n):
-        s0 = np.asarray(problem.starts[i, :2])
-        g0 = np.asarray(problem.goals[i, :2])
-        for j in range(n):
-            if j == i:
-                continue
-            reach = problem.separation[i, j]
-            score[i] += float(np.min(np.linalg.norm(pts[j] - s0, axis=1)) < reach)
-            score[i] -= float(np.min(np.linalg.norm(pts[j] - g0, axis=1)) < reach)
+    for j in range(n):
+        if ctx.should_stop():
+            break  # out of time: the order by time alone (see priority_order)
+        pts = ctx.track(j, alone.encodings[j], alone.xs[j]).grid.points[0]  # (N, 2)
+        reach = problem.separation[:, j]  # (V,)
+        near_start = np.linalg.norm(pts[:, None] - starts[None], axis=-1).min(axis=0) < reach
+        near_goal = np.linalg.norm(pts[:, None] - goals[None], axis=-1).min(axis=0) < reach
+        near_start[j] = near_goal[j] = False
+        score += near_start.astype(float) - near_goal.astype(float)
     return score
 
 
