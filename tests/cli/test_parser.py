@@ -70,10 +70,12 @@ def test_bad_argument_is_one_line_and_exit_2(capsys: pytest.CaptureFixture[str])
 # -- the limits, checked at once and documented --------------------------------------------------
 def test_the_limits_the_parser_names_are_the_librarys() -> None:
     from fleetplan.io.documents import MAX_DOCUMENT_BYTES
+    from fleetplan.model.consistency import SCENE_EXTENT_MAX_M
     from fleetplan.model.scenario import MAX_VEHICLES
 
     assert cli_parser.MAX_VEHICLES == MAX_VEHICLES
     assert cli_parser.MAX_FILE_MB * 2**20 == MAX_DOCUMENT_BYTES
+    assert cli_parser.MAX_EXTENT_M == SCENE_EXTENT_MAX_M
 
 
 @pytest.mark.parametrize("command", ["plan", "validate", "generate"])
@@ -82,6 +84,7 @@ def test_help_names_the_limits(command: str, run_cli) -> None:
     assert res.code == 0
     text = " ".join(res.out.split())
     assert "at most 1000 vehicles" in text and "at most 20 MB" in text, text
+    assert "at most 2000 m across" in text, text
 
 
 def test_generate_too_many_vehicles_fails_at_once(run_cli, tmp_path) -> None:

@@ -38,6 +38,7 @@ from typing import Any
 from fleetplan.cli.errors import InputError
 from fleetplan.io.atomic import atomic_write_text
 from fleetplan.io.export import write_csv
+from fleetplan.io.results import json_text
 from fleetplan.model.result import Plan
 
 __all__ = [
@@ -79,8 +80,9 @@ class Move:
 
 
 def result_text(result: Plan) -> str:
-    """The result document as compact standard JSON (no NaN or Infinity), one line."""
-    return json.dumps(result.to_dict(), separators=(",", ":"), allow_nan=False) + "\n"
+    """The result document as compact standard JSON (no NaN or Infinity), one line; a large
+    plan's samples packed as :meth:`Plan.to_json` packs them (``samples="auto"``)."""
+    return json_text(result.to_dict(samples="auto")) + "\n"
 
 
 def write_result(result: Plan, out: str, csv: str | None) -> str:

@@ -37,12 +37,15 @@ __all__ = [
 MIN_DT_S = 1e-4
 
 #: The library's caps, spelled out so that the parser stays light (a test checks they match
-#: ``fleetplan.model.scenario.MAX_VEHICLES`` and ``fleetplan.io.documents.MAX_DOCUMENT_BYTES``).
+#: ``fleetplan.model.scenario.MAX_VEHICLES``, ``fleetplan.io.documents.MAX_DOCUMENT_BYTES`` and
+#: ``fleetplan.model.consistency.SCENE_EXTENT_MAX_M``).
 MAX_VEHICLES = 1000
 MAX_FILE_MB = 20
+MAX_EXTENT_M = 2000
 LIMITS = (
-    f"Limits: a scenario has at most {MAX_VEHICLES} vehicles, and a scenario file is at most "
-    f"{MAX_FILE_MB} MB; larger input is refused at once (exit 2)."
+    f"Limits: a scenario has at most {MAX_VEHICLES} vehicles, a scenario file is at most "
+    f"{MAX_FILE_MB} MB, and the scene (starts, goals, workspace, obstacles) is at most "
+    f"{MAX_EXTENT_M} m across; larger input is refused at once (exit 2)."
 )
 
 #: ``(flag, dest, convert_clcbs keyword, help)``; the defaults live in

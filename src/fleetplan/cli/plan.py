@@ -26,6 +26,7 @@ import signal
 import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -36,16 +37,29 @@ from fleetplan.cli.errors import EXIT_INFEASIBLE, EXIT_INTERRUPTED, EXIT_OK, Inp
 from fleetplan.cli.inputs import check_writable, console, need_matplotlib, same_file
 from fleetplan.cli.outputs import STDOUT, write_result
 from fleetplan.cli.tables import num, plan_table, print_table, violation_table
+from fleetplan.io.results import is_gzip_path
 from fleetplan.model.result import Plan
 from fleetplan.model.scenario import Scenario
 from fleetplan.search.diagnose import DIAGNOSE_SECONDS, diagnose
 from fleetplan.viz.plot import save_figures
 
-__all__ = ["Interrupts", "cmd_plan", "explain_infeasible", "progress_reporter", "sigint_sets_flag"]
+__all__ = [
+    "LARGE_RESULT_BYTES",
+    "Interrupts",
+    "cmd_plan",
+    "coarser_dt",
+    "explain_infeasible",
+    "progress_reporter",
+    "sigint_sets_flag",
+    "warn_if_large",
+]
 
 log = logging.getLogger("fleetplan.cli")
 
 ProgressReport = Callable[[str, int, int, float, bool], None]
+
+#: A result file past this size (bytes) is slow to read, verify and plot: a warning says so.
+LARGE_RESULT_BYTES = 100 * 10**6
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
@@ -72,6 +86,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         flag.writing = True
         out = write_result(result, args.out, args.csv)
         log.info("wrote %s%s", out, f" and {args.csv}" if args.csv else "")
+        warn_if_large(args.out, result.dt)
         interrupted = flag.stop
     if args.plots:
         for path in save_figures(sc, result, args.plots):
@@ -105,6 +120,12 @@ def _check_outputs(args: argparse.Namespace) -> None:
             raise InputError(f"{what} {path}: is the scenario file; choose another output path")
 
 
+#: Measured cost of writing one vehicle-sample (s): the JSON writer 0.73 us, the CSV 5.9 us,
+#: each rounded up so that the write fits in what the time limit keeps back for it.
+JSON_S_PER_SAMPLE = 1.0e-6
+CSV_S_PER_SAMPLE = 6.0e-6
+
+
 def _search(sc: Scenario, args: argparse.Namespace, interrupted: Callable[[], bool]) -> Plan:
     """:func:`fleetplan.planner.plan` with the command's options, under a live progress bar when
     the output it shares (stdout, or stderr with ``--out -``) is a terminal and ``--quiet`` is
@@ -114,6 +135,8 @@ def _search(sc: Scenario, args: argparse.Namespace, interrupted: Callable[[], bo
         "dt": args.dt,
         "time_limit": args.time_limit,
         "interrupted": interrupted,
+        # --time-limit covers writing the files too: the planner keeps this much per sample back
+        "output_s_per_sample": JSON_S_PER_SAMPLE + (CSV_S_PER_SAMPLE if args.csv else 0.0),
     }
     stderr = args.out == STDOUT
     shown = not args.quiet and (sys.stderr if stderr else sys.stdout).isatty()
@@ -122,6 +145,40 @@ def _search(sc: Scenario, args: argparse.Namespace, interrupted: Callable[[], bo
         return planner.plan(sc, **kwargs)
     with progress:
         return planner.plan(sc, progress=report, **kwargs)
+
+
+def warn_if_large(out: str, dt: float) -> None:
+    """Warn (shown at the default verbosity) when the result file ``out``, sampled every
+    ``dt`` seconds, is larger than :data:`LARGE_RESULT_BYTES`: its size and a ``--dt`` that
+    would bring it under (and ``.json.gz``, unless it is one already)."""
+    if out == STDOUT:
+        return
+    size = Path(out).stat().st_size
+    if size <= LARGE_RESULT_BYTES:
+        return
+    # The samples are nearly all of the file: its size goes as 1 / dt.
+    better = coarser_dt(dt * size / LARGE_RESULT_BYTES)
+    gz = "" if is_gzip_path(out) else f", or write {Path(out).name}.gz (gzip, about 4x smaller)"
+    log.warning(
+        "%s is %.0f MB (over %.0f MB): slow to read, verify and plot; sample it more coarsely "
+        "with --dt %g (now %.3g s: about %.0f MB)%s",
+        out,
+        size / 1e6,
+        LARGE_RESULT_BYTES / 1e6,
+        better,
+        dt,
+        size * dt / better / 1e6,
+        gz,
+    )
+
+
+def coarser_dt(dt: float) -> float:
+    """The smallest of 1, 2 and 5 times a power of ten that is at least ``dt`` (s)."""
+    power = 10.0 ** math.floor(math.log10(dt))
+    for step in (1.0, 2.0, 5.0, 10.0):
+        if step * power >= dt * (1.0 - 1e-12):
+            return float(f"{step * power:.12g}")
+    return 10.0 * power
 
 
 def explain_infeasible(sc: Scenario, result: Plan, args: argparse.Namespace) -> str:

@@ -22,12 +22,21 @@ the signed radial (centripetal) acceleration, all in SI units. ``closest_approac
 smallest centre-to-centre distance of any pair over the plan, ``null`` with fewer than two
 vehicles (standard JSON has no Infinity; every non-finite number is written as ``null``).
 
+Large plans (more than :data:`PACK_FROM_SAMPLES` vehicle samples) are written with their
+samples packed (:mod:`fleetplan.io.compact`): each column rounded to the decimals of
+:data:`SAMPLE_DECIMALS` and written as integer steps, ``{"decimals": 10, "delta": [...]}``,
+and ``t`` as ``{"start": 0.0, "stop": <makespan>, "count": K}``; the same format ``/2``, whose
+readers take both layouts, column by column. ``Plan.to_json(path, samples=...)`` chooses.
+A path ending in ``.gz`` (``r.json.gz``) is written gzip-compressed, and every reader
+(:func:`load_result`, hence ``verify``, ``plot`` and ``animate``) takes gzip files as they are.
+
 Format history: ``/1`` called ``closest_approach`` ``min_separation``, the name a scenario uses
 for the required distance. ``/1`` files are still read: see :func:`upgrade_document`. Writing is always ``/2``.
 """
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,6 +44,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from fleetplan.io.compact import MAX_DECIMALS, pack_column, pack_grid, unpack_column
 from fleetplan.io.errors import ResultError
 from fleetplan.io.results import read_json, read_result_json, write_json
 
@@ -42,8 +52,11 @@ if TYPE_CHECKING:
     import pandas
 
 __all__ = [
+    "PACK_FROM_SAMPLES",
     "RESULT_FORMAT",
     "RESULT_FORMATS_V1",
+    "SAMPLE_DECIMALS",
+    "SAMPLE_ENCODINGS",
     "SAMPLE_FIELDS",
     "Plan",
     "ResultError",
@@ -51,6 +64,7 @@ __all__ = [
     "VehicleTrajectory",
     "Violation",
     "load_result",
+    "time_decimals",
     "upgrade_document",
 ]
 
@@ -58,6 +72,17 @@ RESULT_FORMAT = "fleetplan.result/2"
 #: Read and upgraded to ``/2`` on loading.
 RESULT_FORMATS_V1 = ("fleetplan.result/1",)
 SAMPLE_FIELDS = ("t", "x", "y", "heading", "v", "a_t", "a_r")
+#: How samples are written: ``exact`` (lists of floats, bit for bit) or ``packed`` (rounded to
+#: :data:`SAMPLE_DECIMALS`, as integer steps); ``auto`` packs plans past PACK_FROM_SAMPLES.
+SAMPLE_ENCODINGS = ("exact", "packed", "auto")
+#: Vehicles x samples above which ``auto`` packs: about 13 MB of exact JSON.
+PACK_FROM_SAMPLES = 100_000
+#: Decimal places of the packed columns, each well inside what the verifier resolves:
+#: positions to 1e-10 m (an error of 5e-11 m, 1/20 of the 1e-9 m position noise its finite
+#: differences allow for), heading to 1e-9 rad (its pose check allows 1e-6 rad), speed and
+#: accelerations to 1e-6 (the reported-speed check allows 1e-3 m/s; a_t, a_r are only
+#: measured). ``t`` is packed losslessly as its linspace grid, else see :func:`time_decimals`.
+SAMPLE_DECIMALS = {"x": 10, "y": 10, "heading": 9, "v": 6, "a_t": 6, "a_r": 6}
 
 
 @dataclass(frozen=True)
@@ -77,14 +102,23 @@ class Samples:
         """Shape ``(K, 2)``."""
         return np.stack([self.x, self.y], axis=-1)
 
-    def to_dict(self) -> dict[str, list[float]]:
-        return {
-            name: np.asarray(getattr(self, name), dtype=float).tolist() for name in SAMPLE_FIELDS
-        }
+    def to_dict(self, packed: bool = False) -> dict[str, Any]:
+        """Every column as a list of floats, or ``packed`` (see the module docstring)."""
+        if not packed:
+            return {
+                name: np.asarray(getattr(self, name), dtype=float).tolist()
+                for name in SAMPLE_FIELDS
+            }
+        t = np.asarray(self.t, dtype=float)
+        out: dict[str, Any] = {"t": pack_grid(t) or pack_column(t, time_decimals(t))}
+        for name, decimals in SAMPLE_DECIMALS.items():
+            out[name] = pack_column(getattr(self, name), decimals)
+        return out
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Samples:
-        return cls(**{name: np.asarray(data[name], dtype=float) for name in SAMPLE_FIELDS})
+        """The samples of either layout, column by column (``ValueError`` for a bad one)."""
+        return cls(**{name: unpack_column(data[name], f"samples.{name}") for name in SAMPLE_FIELDS})
 
 
 @dataclass(frozen=True)
@@ -104,7 +138,8 @@ class VehicleTrajectory:
     speed_scale: float = 1.0
     path_length: float = 0.0
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self, packed: bool = False) -> dict[str, Any]:
+        """The JSON object of this vehicle; its samples ``packed`` or exact."""
         directions = list(self.directions) or [1] * len(self.segments)
         return {
             "id": self.id,
@@ -114,7 +149,7 @@ class VehicleTrajectory:
             "path_length": float(self.path_length),
             "segments": np.asarray(self.segments, dtype=float).tolist(),
             "directions": [int(d) for d in directions],
-            "samples": self.samples.to_dict(),
+            "samples": self.samples.to_dict(packed),
         }
 
     @classmethod
@@ -214,7 +249,14 @@ class Plan:
             columns[name] = np.concatenate(arrays or [np.zeros(0)])
         return pandas.DataFrame(columns)
 
-    def to_dict(self) -> dict[str, Any]:
+    @property
+    def sample_count(self) -> int:
+        """Samples over all vehicles (vehicles x time steps)."""
+        return sum(len(v.samples.t) for v in self.vehicles)
+
+    def to_dict(self, samples: str = "exact") -> dict[str, Any]:
+        """The result document; ``samples``: one of :data:`SAMPLE_ENCODINGS`."""
+        packed = self._packs(samples)
         return {
             "format": RESULT_FORMAT,
             "scenario": self.scenario,
@@ -222,14 +264,24 @@ class Plan:
             "makespan": _finite_or_none(self.makespan),
             "closest_approach": _finite_or_none(self.min_separation),  # null: fewer than 2
             "dt": float(self.dt),
-            "vehicles": [v.to_dict() for v in self.vehicles],
+            "vehicles": [v.to_dict(packed) for v in self.vehicles],
             "violations": [v.to_dict() for v in self.violations],
             "planner": _jsonable(self.planner),
         }
 
-    def to_json(self, path: str | os.PathLike[str]) -> Path:
-        """Write the plan atomically: a temporary file in the same folder, then a rename."""
-        return write_json(path, self.to_dict())
+    def to_json(self, path: str | os.PathLike[str], samples: str = "auto") -> Path:
+        """Write the plan atomically: a temporary file in the same folder, then a rename;
+        gzip-compressed when ``path`` ends in ``.gz``. ``samples`` (one of
+        :data:`SAMPLE_ENCODINGS`): ``auto`` writes them exactly, bit for bit, unless the plan
+        has more than :data:`PACK_FROM_SAMPLES` samples, which are packed."""
+        return write_json(path, self.to_dict(samples))
+
+    def _packs(self, samples: str) -> bool:
+        if samples not in SAMPLE_ENCODINGS:
+            raise ValueError(
+                f"samples: expected one of {', '.join(SAMPLE_ENCODINGS)}, got {samples!r}"
+            )
+        return samples == "packed" or (samples == "auto" and self.sample_count > PACK_FROM_SAMPLES)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Plan:
@@ -267,6 +319,15 @@ def upgrade_document(data: dict[str, Any]) -> dict[str, Any]:
     upgraded["format"] = RESULT_FORMAT
     upgraded["closest_approach"] = data["min_separation"]
     return upgraded
+
+
+def time_decimals(t: np.ndarray) -> int:
+    """Decimal places that keep the grid ``t`` ``(K,)`` within ``1e-11`` of its step (the
+    verifier's grid check allows ``1e-9``): ``ceil(11 - log10(step))``, at most
+    :data:`~fleetplan.io.compact.MAX_DECIMALS`."""
+    steps = np.diff(np.asarray(t, dtype=float))
+    step = float(np.min(steps)) if steps.size and np.all(steps > 0) else 1.0
+    return int(min(MAX_DECIMALS, max(0, math.ceil(11.0 - math.log10(step)))))
 
 
 def _finite_or_none(x: float) -> float | None:

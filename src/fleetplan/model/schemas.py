@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from fleetplan.io.atomic import atomic_write_text
+from fleetplan.io.compact import MAX_DECIMALS
 from fleetplan.model.result import RESULT_FORMAT, SAMPLE_FIELDS
 from fleetplan.model.scenario import MAX_VEHICLES, Scenario
 
@@ -152,8 +153,11 @@ def _vehicle_schema() -> dict[str, Any]:
     number = {"type": "number"}
     numbers = {"type": "array", "items": number}
     control_points = {"type": "array", "prefixItems": [_point(number)] * 4}
-    samples = _closed(**{name: numbers for name in SAMPLE_FIELDS})
-    samples["description"] = "one time grid for all vehicles; every array has its length"
+    samples = _closed(**_sample_columns(numbers))
+    samples["description"] = (
+        "one time grid for all vehicles; every column has its length, as a list of numbers or "
+        "packed (large plans): integer steps of fixed decimals, t as its uniform grid"
+    )
     return _closed(
         id={"type": "string", "minLength": 1},
         finish_time={"type": ["number", "null"], "description": "s; null: never"},
@@ -168,6 +172,25 @@ def _vehicle_schema() -> dict[str, Any]:
         directions={"type": "array", "items": {"enum": [-1, 1]}, "description": "per piece"},
         samples=samples,
     )
+
+
+def _sample_columns(numbers: dict[str, Any]) -> dict[str, Any]:
+    """Each sample column: a list of numbers, or packed (see :mod:`fleetplan.io.compact`)."""
+    whole = {"type": "integer"}
+    steps = _closed(
+        decimals={**whole, "minimum": 0, "maximum": MAX_DECIMALS},
+        delta={"type": "array", "items": whole, "description": "first value, then steps"},
+    )
+    steps["description"] = "values round(x, decimals): cumsum(delta) / 10^decimals"
+    grid = _closed(
+        start={"type": "number"},
+        stop={"type": "number"},
+        count={**whole, "minimum": 0},
+    )
+    grid["description"] = "count values evenly spaced from start to stop (numpy.linspace)"
+    columns = {name: {"anyOf": [numbers, steps]} for name in SAMPLE_FIELDS}
+    columns["t"] = {"anyOf": [numbers, steps, grid]}
+    return columns
 
 
 def _violation_schema() -> dict[str, Any]:
