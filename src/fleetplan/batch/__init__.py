@@ -40,12 +40,8 @@ Files written before the last five columns existed still load and resume: those 
 unknown (None), and their rows count for any time limit. While a batch runs, a lock file beside
 its output (``results.csv.lock``) keeps a second batch from writing to it.
 
-Tasks run on a ``distributed.LocalCluster`` (one single-threaded worker process per core by
-default) or on an existing scheduler. Dask is an optional dependency (``fleetplan[dask]``),
-imported only when a batch actually runs. At most as many tasks are submitted as there are
-worker threads, so a submitted task starts at once and its run time can be watched: a task still
-running ``3 x time_limit + 30 s`` after submission is abandoned as ``timeout`` (and, on a cluster
-this module started, its worker process is restarted so the runaway thread stops).
+Tasks run on Dask, locally or on a scheduler of one's own, and a runaway task is abandoned as
+``timeout`` (see :mod:`~fleetplan.batch.runner`).
 
 Result files, when a results folder is given, are written by the workers themselves, so the
 folder must be visible to every worker (always true for the local cluster).

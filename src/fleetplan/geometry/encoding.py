@@ -15,7 +15,7 @@ opposite to the body heading, so its Bezier is built from the headings turned by
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -130,30 +130,10 @@ class VehicleEncoding:
         return np.concatenate(parts)
 
     def with_timing(self, timing: bool, delay_max: float) -> VehicleEncoding:
-        return VehicleEncoding(
-            self.start,
-            self.goal,
-            self.via,
-            self.via_half_width,
-            self.directions,
-            timing,
-            delay_max,
-            self.min_scale,
-            self.d_initial,
-        )
+        return replace(self, timing=timing, delay_max=delay_max)
 
     def with_scale(self, min_scale: float) -> VehicleEncoding:
-        return VehicleEncoding(
-            self.start,
-            self.goal,
-            self.via,
-            self.via_half_width,
-            self.directions,
-            self.timing,
-            self.delay_max,
-            min_scale,
-            self.d_initial,
-        )
+        return replace(self, min_scale=min_scale)
 
     def decode(self, x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``x`` ``(P, dim)`` -> control points ``(P, pieces, 4, 2)``, delay ``(P,)``, scale
