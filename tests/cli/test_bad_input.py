@@ -24,7 +24,7 @@ from typing import Any
 import pytest
 import yaml
 from conftest import EXAMPLES, TINY_YAML
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from fleetplan.model.scenario import MAX_VEHICLES, Scenario, ScenarioError
@@ -717,6 +717,8 @@ def test_paths_that_are_not_files(run_cli: Any, tmp_path: Path) -> None:
     )
 )
 def test_missing_files_are_refused(run_cli: Any, name: str) -> None:
+    # The message echoes the name, and the check refuses any line that says "internal error".
+    assume("internal error" not in name)
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / name
         if name in (".", ".."):
