@@ -98,3 +98,9 @@ def test_files_dispatch_the_same_way(tmp_path: Path) -> None:
     assert {v["radius"] for v in converted.data["vehicles"]} == {1.0}
     # The model reads exactly what the loader hands it.
     assert Scenario.from_file(EMPTY, radius=1.0) == Scenario.from_document(converted)
+
+
+def test_a_ros_map_yaml_is_named_as_such() -> None:
+    doc = {"image": "site.pgm", "resolution": 0.05, "origin": [0.0, 0.0, 0.0], "negate": 0}
+    with pytest.raises(ScenarioError, match="ROS map YAML .* map: <file>"):
+        scenario_document(doc, "site.yaml")

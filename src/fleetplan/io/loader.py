@@ -63,6 +63,12 @@ def scenario_document(
     """
     if not isinstance(data, Mapping):
         raise ScenarioError(source, f"top level must be a mapping, got {type_name(data)}")
+    if _is_ros_map(data):
+        raise ScenarioError(
+            source,
+            "this is a ROS map YAML (image, resolution, origin), not a scenario: "
+            "name it in a scenario as map: <file>",
+        )
     if not is_clcbs(data):
         if clcbs_options:
             given = ", ".join(sorted(clcbs_options))
@@ -72,6 +78,11 @@ def scenario_document(
     if stem is not None:
         options.setdefault("name", stem)
     return ScenarioDocument(_convert(data, source, options, bool(clcbs_options)), source, True)
+
+
+def _is_ros_map(data: Mapping[str, Any]) -> bool:
+    """A map_server / Nav2 map YAML: its required keys, and nothing of a scenario."""
+    return {"image", "resolution", "origin"} <= data.keys() and "vehicles" not in data
 
 
 def _convert(
