@@ -92,7 +92,7 @@ def plan(
     common time grid (at most; it is shrunk so the grid ends exactly at the makespan);
     ``method`` overrides ``scenario.planner.method``; ``time_limit`` (s) ends the search with the
     best plan so far; ``interrupted()`` returning True does the same (Ctrl-C in the CLI).
-    The plan is then returned by the limit (or about a second after the interrupt), sampled
+    The plan is then returned by the limit (or within about 0.8 s of the interrupt), sampled
     more coarsely than ``dt`` if time is short (``planner["build_paced"]``), counting
     ``output_s_per_sample`` (s) per vehicle and sample that the caller spends on it after.
     """

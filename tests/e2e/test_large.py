@@ -8,13 +8,21 @@ limit. Every plan made here goes through the independent verifier.
 
 from __future__ import annotations
 
+import json
+import os
+import signal
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import pytest
+import yaml
 
 from fleetplan.model.consistency import SCENE_EXTENT_MAX_M
 from fleetplan.model.errors import ScenarioError
 from fleetplan.model.generate import random_scene
+from fleetplan.model.result import Plan
 from fleetplan.model.scenario import Scenario
 from fleetplan.planner import plan
 from fleetplan.verification.judge import verify
@@ -22,10 +30,18 @@ from fleetplan.verification.judge import verify
 FLEET = 120
 LIMIT_S = 3.0
 #: plan(time_limit=T) returns by T + 1 s (the build included); interrupted() is honoured
-#: within 2 s.
+#: within 1.5 s (the build's grace is 0.8 s; 120 vehicles take about 0.2 s).
 LIMIT_SLACK_S = 1.0
 INTERRUPT_AFTER_S = 1.0
-INTERRUPT_SLACK_S = 2.0
+INTERRUPT_SLACK_S = 1.5
+#: The CLI under Ctrl-C: a fleet built on the search's grid after an interrupt (at least
+#: search.build.TRACK_PLANS_MIN vehicles), signalled this long after the search began, must
+#: have written its plan and exited within ``CTRL_C_EXIT_S`` (about 0.5 s unloaded; 1000
+#: vehicles: benchmarks/bench_large.py).
+CTRL_C_FLEET = 250
+CTRL_C_AFTER_S = 2.0
+CTRL_C_EXIT_S = 2.0
+FLEETPLAN = Path(sys.executable).parent / "fleetplan"
 
 
 @pytest.fixture(scope="module")
@@ -66,6 +82,43 @@ def test_interrupt_is_honoured_with_a_plan(fleet: Scenario) -> None:
     assert elapsed <= INTERRUPT_AFTER_S + INTERRUPT_SLACK_S
     assert p.planner["stopped_early"]
     assert_verified_as_planned(fleet, p)
+
+
+def test_ctrl_c_writes_the_plan_within_two_seconds(tmp_path: Path) -> None:
+    scenario = tmp_path / "fleet.yaml"
+    scenario.write_text(yaml.safe_dump(random_scene(CTRL_C_FLEET, seed=3)), encoding="utf-8")
+    out = tmp_path / "fleet.json"
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    args = [str(FLEETPLAN), "plan", str(scenario), "--out", str(out), "-v"]
+    proc = subprocess.Popen(
+        args, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True, env=env
+    )
+    try:
+        seen = []
+        for line in proc.stderr:  # type: ignore[union-attr]
+            seen.append(line)
+            if "planning:" in line:  # logged just before the search starts
+                break
+        time.sleep(CTRL_C_AFTER_S)
+        assert proc.poll() is None, "".join(seen)
+        sent = time.perf_counter()
+        proc.send_signal(signal.SIGINT)
+        _, stderr = proc.communicate(timeout=60)
+        after = time.perf_counter() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    stderr = "".join(seen) + stderr
+    assert proc.returncode == 130, stderr
+    assert "stopping, writing the best plan so far" in stderr
+    assert after <= CTRL_C_EXIT_S, f"{after:.2f} s from the signal to the exit"
+    data = json.loads(out.read_text(encoding="utf-8"))
+    assert data["planner"]["stopped_early"] is True
+    assert data["planner"]["build_paced"] is not None
+    sc = Scenario.from_file(scenario)
+    written = Plan.from_json(out)
+    assert verify(sc, written).ok == written.feasible
 
 
 def two_vehicles(x: float) -> dict:

@@ -50,7 +50,7 @@ def test_an_unpaced_clock_never_runs_out() -> None:
 def test_an_interrupt_leaves_the_grace_period() -> None:
     clock = BuildClock(interrupted=lambda: True)
     left = clock.left()
-    assert 0.0 < left <= INTERRUPT_GRACE_S
+    assert 0.0 < left <= INTERRUPT_GRACE_S + 1e-9  # end - now, rounded
     time.sleep(0.05)
     assert clock.left() <= left - 0.04  # counted from the first time it was seen
 

@@ -20,6 +20,7 @@ feasible with min_separation 0.9".
 from __future__ import annotations
 
 import argparse
+import gc
 import logging
 import math
 import signal
@@ -95,6 +96,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
         _print_summary(result, out, stderr=args.out == STDOUT)
         if not result.feasible and not interrupted:
             print(explain_infeasible(sc, result, args), file=sys.stderr)
+    # Everything is written: the objects left are the process's last. Frozen, the cyclic
+    # collector skips them, and the interpreter's exit takes 0.05 s instead of 0.3 s after a
+    # large plan (part of the 2 s a Ctrl-C may take); their memory is freed all the same.
+    gc.freeze()
     if interrupted:
         print("interrupted: wrote the best plan found so far", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -120,9 +125,10 @@ def _check_outputs(args: argparse.Namespace) -> None:
             raise InputError(f"{what} {path}: is the scenario file; choose another output path")
 
 
-#: Measured cost of writing one vehicle-sample (s): the JSON writer 0.73 us, the CSV 5.9 us,
-#: each rounded up so that the write fits in what the time limit keeps back for it.
-JSON_S_PER_SAMPLE = 1.0e-6
+#: Measured cost of writing one vehicle-sample (s): the JSON writer 0.73 us (2 us with the
+#: compact columns of 1000 vehicles x 200 samples), the CSV 5.9 us, each rounded up so that
+#: the write fits in what the time limit (or the grace after a Ctrl-C) keeps back for it.
+JSON_S_PER_SAMPLE = 2.0e-6
 CSV_S_PER_SAMPLE = 6.0e-6
 
 

@@ -20,8 +20,10 @@ from fleetplan.model.limits import Limits
 from fleetplan.model.result import Plan, Samples, VehicleTrajectory, Violation
 from fleetplan.motion.profile import (
     DEFAULT_DS,
+    TrajectorySample,
     VelocityProfile,
     fine_nodes_per_piece,
+    grid_profile,
     profile_on_grid,
     time_optimal_profile,
 )
@@ -30,10 +32,20 @@ from fleetplan.search.context import SearchContext
 from fleetplan.search.cost import search_nodes
 from fleetplan.search.pacing import BuildClock, ProfilePacer, affordable_steps
 from fleetplan.search.proximity import proximity
+from fleetplan.search.sampling import sample_profiles
 
 log = logging.getLogger(__name__)
 FloatArray = NDArray[np.float64]
 TIMINGS = ("fine", "search")
+#: After an interrupt, fleets of this many vehicles or more are built on the search's grid and
+#: timing (:func:`track_plans`): fine profiles one at a time (about 0.7 ms each at the
+#: coarsest) would overrun the grace. Smaller fleets are built as under a time limit.
+TRACK_PLANS_MIN = 200
+#: After an interrupt, at most this many separation misses are listed (the worst first).
+REPORTED_MAX = 200
+#: After an interrupt, the spacing (m) of the grid mapping arc length onto each curve (the
+#: cubic Hermite u(s) between its nodes is accurate to O(h^4)).
+GEOMETRY_DS_M = 0.5
 
 
 @dataclass(frozen=True)
@@ -102,6 +114,105 @@ def vehicle_plans(
     return plans
 
 
+def track_plans(ctx: SearchContext, cand: Candidate) -> list[VehiclePlan]:
+    """Every vehicle of ``cand`` with the search grid's timing (:func:`search_grid_profile`),
+    the vehicles of one route shape and yaw rule profiled in one batch: what a build after an
+    interrupt affords. One profile at a time costs about 0.7 ms a vehicle even on a coarse
+    grid; at 1000 vehicles that alone would overrun the grace after a Ctrl-C. Arc length maps
+    onto the curve through a grid about ``GEOMETRY_DS_M`` apart (:func:`_matched_geometry`)."""
+    paths, delays, scales = [], [], []
+    for enc, x in zip(cand.encodings, cand.xs):
+        cp, delay, scale = enc.decode(np.asarray(x)[None])
+        paths.append(BezierPath(cp[0], enc.directions))
+        delays.append(float(delay[0]))
+        scales.append(float(scale[0]))
+    limits = ctx.problem.limits
+    groups: dict[tuple[tuple[int, ...], bool], list[int]] = {}
+    for i, (path, lim) in enumerate(zip(paths, limits)):
+        groups.setdefault((path.directions, lim.yaw_rate_max is not None), []).append(i)
+    profiles: dict[int, VelocityProfile] = {}
+    for (_, yaw), members in groups.items():
+        group = _search_grid_profiles(
+            [paths[i] for i in members], [limits[i] for i in members], ctx.cost.nodes_per_piece, yaw
+        )
+        profiles.update(zip(members, group))
+    return [VehiclePlan(paths[i], profiles[i], delays[i], scales[i]) for i in range(len(paths))]
+
+
+def _search_grid_profiles(
+    paths: list[BezierPath], limits: list[Limits], nodes_per_piece: int, yaw: bool
+) -> list[VelocityProfile]:
+    """:func:`search_grid_profile` of ``paths`` (one route shape, one yaw rule) in one batch,
+    mapped onto the curves through grids of about ``GEOMETRY_DS_M`` (:func:`_geometries`)."""
+    cps = np.stack([p.segments for p in paths])  # (G, pieces, 4, 2)
+    directions = paths[0].directions
+    nodes = search_nodes(nodes_per_piece, len(directions))
+    coarse = discretise(cps, nodes, directions, yaw=yaw, extra_samples=29)
+    lim = np.array(
+        [
+            [
+                m.v_max,
+                m.a_t_max,
+                m.a_r_max,
+                np.inf if m.yaw_rate_max is None else m.yaw_rate_max,
+                np.inf if m.curvature_max is None else m.curvature_max,
+            ]
+            for m in limits
+        ]
+    )
+    prof = grid_profile(
+        coarse,
+        lim[:, 0],
+        lim[:, 1],
+        lim[:, 2],
+        friction_ellipse=np.array([bool(m.friction_ellipse) for m in limits]),
+        yaw_rate_max=lim[:, 3],
+        curvature_max=lim[:, 4],
+    )
+    grids = [_first_row(coarse, g) for g in range(len(paths))]
+    out = []
+    geos = _geometries(cps, directions, grids, yaw)
+    for g, (path, grid, geo) in enumerate(zip(paths, grids, geos)):
+        ok = bool(geo.kappa_max <= lim[g, 4])
+        out.append(VelocityProfile(path, grid, prof.v[g], prof.t[g], prof.a[g], ok, geometry=geo))
+    return out
+
+
+def _geometries(
+    cps: FloatArray,
+    directions: tuple[int, ...],
+    coarse: list[PathGrid],
+    yaw: bool,
+) -> list[PathGrid]:
+    """Per path of ``cps`` ``(G, pieces, 4, 2)`` its geometry grid, matched to its search grid
+    ``coarse[g]``: about ``GEOMETRY_DS_M`` apart on its longest piece (the timing is the
+    search grid's: a short acceleration phase needs no finer geometry), nodes per piece rounded
+    up to 64 times a power of two so that paths of like length share a batch."""
+    pieces = cps.shape[1]
+    buckets: dict[int, list[int]] = {}
+    for g, grid in enumerate(coarse):
+        per_piece = (grid.s.size - 1) // pieces
+        longest = float(np.max(np.diff(grid.s[::per_piece])))
+        need = max(longest / GEOMETRY_DS_M, 64.0)
+        nodes = int(min(64 * 2 ** int(np.ceil(np.log2(need / 64.0))), 4096)) + 1
+        buckets.setdefault(nodes, []).append(g)
+    out: dict[int, PathGrid] = {}
+    for nodes, members in buckets.items():
+        fine = discretise(cps[members], nodes, directions, yaw=yaw)
+        for k, g in enumerate(members):
+            out[g] = _matched_geometry(_first_row(fine, k), coarse[g])
+    return [out[g] for g in range(len(coarse))]
+
+
+def _first_row(grid: PathGrid, row: int = 0) -> PathGrid:
+    """Batch row ``row`` of a batch of grids as the grid of one path."""
+    rows = {
+        name: value if name in PathGrid.SHARED_FIELDS else value[row]
+        for name, value in vars(grid).items()
+    }
+    return PathGrid(**rows)
+
+
 def search_grid_profile(
     path: BezierPath, limits: Limits, nodes_per_piece: int, ds: float = DEFAULT_DS
 ) -> VelocityProfile:
@@ -148,11 +259,21 @@ def build_plan(ctx: SearchContext, cand: Candidate, dt: float, failures: int = 0
     is the checked one. ``failures``: vehicles the search found no feasible plan for. With a
     time limit or an interrupt the build is paced (:mod:`fleetplan.search.pacing`): it ends by
     the limit, giving up fine grids first, and tries the search's timing only if time is left.
+    After an interrupt a fleet of ``TRACK_PLANS_MIN`` or more is built at once on the search's
+    grid and timing (:func:`_interrupted_build`), unless that plan would claim feasibility.
     """
     clock = BuildClock.of(ctx.budget)
+    interrupted = clock.interrupted is not None and clock.interrupted()
+    if interrupted and ctx.problem.size >= TRACK_PLANS_MIN:
+        quick = _interrupted_build(ctx, cand, dt, clock)
+        # The search grid's timing can stray past a_t_max between its nodes, which the final
+        # check (separation, clearance, curvature) would not see: a plan claimed feasible is
+        # built the usual way, so the claim holds (rare at this size after an interrupt).
+        if not quick.plan.feasible:
+            return quick
     started = time.perf_counter()
     pacer = ProfilePacer(clock, ctx.problem.size)
-    result = assemble_plan(ctx, vehicle_plans(ctx, cand, pacer=pacer), dt, clock)
+    result, _ = assemble_plan(ctx, vehicle_plans(ctx, cand, pacer=pacer), dt, clock)
     first = BuiltPlan(result, "fine", _paced(pacer, result, dt))
     if result.feasible:
         return first
@@ -163,10 +284,27 @@ def build_plan(ctx: SearchContext, cand: Candidate, dt: float, failures: int = 0
     if clock.left() < 1.5 * (time.perf_counter() - started):
         return first  # no time for a second build
     pacer = ProfilePacer(clock, ctx.problem.size)
-    alt = assemble_plan(ctx, vehicle_plans(ctx, cand, "search", pacer), dt, clock)
+    alt, _ = assemble_plan(ctx, vehicle_plans(ctx, cand, "search", pacer), dt, clock)
     if alt.feasible or _total_violation(alt) < _total_violation(result):
         return BuiltPlan(alt, "search", _paced(pacer, alt, dt))
     return first
+
+
+def _interrupted_build(
+    ctx: SearchContext, cand: Candidate, dt: float, clock: BuildClock
+) -> BuiltPlan:
+    """The plan of ``cand`` after an interrupt: the search's own grid and timing
+    (:func:`track_plans`), sampled as finely as the grace allows, only the worst
+    ``REPORTED_MAX`` separation misses reported (a coarse grid can flag tens of thousands,
+    and listing them cost as much as the rest of the build); ``paced`` records it all."""
+    clock.left()  # the grace counts from here: the profiles are part of the build
+    plans = track_plans(ctx, cand)
+    result, dropped = assemble_plan(ctx, plans, dt, clock, reported=REPORTED_MAX, batch=True)
+    spacing = max(float(np.max(np.diff(vp.profile.grid.s), initial=0.0)) for vp in plans)
+    paced = {"profile_ds_m": spacing, "dt_s": result.dt}
+    if dropped:
+        paced["violations_dropped"] = float(dropped)
+    return BuiltPlan(result, "search", paced)
 
 
 def _paced(pacer: ProfilePacer, plan: Plan, dt: float) -> dict[str, float] | None:
@@ -181,10 +319,17 @@ def _total_violation(plan: Plan) -> float:
 
 
 def assemble_plan(
-    ctx: SearchContext, plans: list[VehiclePlan], dt: float, clock: BuildClock | None = None
-) -> Plan:
+    ctx: SearchContext,
+    plans: list[VehiclePlan],
+    dt: float,
+    clock: BuildClock | None = None,
+    reported: int | None = None,
+    batch: bool = False,
+) -> tuple[Plan, int]:
     """Sample ``plans`` on one common time grid and run the planner's own final check; the
-    grid is coarser than ``dt`` only when ``clock`` has not the time for it."""
+    grid is coarser than ``dt`` only when ``clock`` has not the time for it. Returns the plan
+    and how many separation misses were left out of it (at most ``reported`` are listed;
+    None: all). ``batch``: all vehicles sampled at once (:mod:`fleetplan.search.sampling`)."""
     finish = np.array([vp.finish for vp in plans])
     makespan = float(finish.max()) if np.all(np.isfinite(finish)) else float("inf")
     horizon = makespan if np.isfinite(makespan) else 0.0
@@ -199,9 +344,14 @@ def assemble_plan(
             )
             steps = fits
     t = np.linspace(0.0, horizon, steps + 1)
-    trajectories = [_trajectory(spec_id, vp, t) for spec_id, vp in zip(ctx.problem.ids, plans)]
-    violations, closest = final_check(ctx, trajectories, plans, t)
-    return Plan(
+    if batch:
+        delay, scale = (np.array([getattr(vp, f) for vp in plans]) for f in ("delay", "scale"))
+        sampled = sample_profiles([vp.profile for vp in plans], t, delay, scale)
+    else:
+        sampled = [vp.profile.sample(t, delay=vp.delay, scale=vp.scale) for vp in plans]
+    trajectories = [_trajectory(i, vp, smp) for i, vp, smp in zip(ctx.problem.ids, plans, sampled)]
+    violations, closest, dropped = final_check(ctx, trajectories, plans, t, reported)
+    plan = Plan(
         scenario=ctx.problem.name,
         feasible=not violations and np.isfinite(makespan),
         makespan=makespan,
@@ -210,13 +360,13 @@ def assemble_plan(
         vehicles=tuple(trajectories),
         violations=tuple(violations),
     )
+    return plan, dropped
 
 
-def _trajectory(vehicle_id: str, vp: VehiclePlan, t: FloatArray) -> VehicleTrajectory:
-    """Vehicle ``vehicle_id``'s plan sampled at the common times ``t`` ``(K,)``."""
-    smp = vp.profile.sample(t, delay=vp.delay, scale=vp.scale)
+def _trajectory(vehicle_id: str, vp: VehiclePlan, smp: TrajectorySample) -> VehicleTrajectory:
+    """Vehicle ``vehicle_id``'s plan ``vp`` and its samples ``smp`` at the common times."""
     samples = Samples(
-        t=t,
+        t=smp.t,
         x=smp.points[:, 0],
         y=smp.points[:, 1],
         heading=smp.heading,
@@ -237,32 +387,46 @@ def _trajectory(vehicle_id: str, vp: VehiclePlan, t: FloatArray) -> VehicleTraje
 
 
 def final_check(
-    ctx: SearchContext, trajs: list[VehicleTrajectory], plans: list[VehiclePlan], t: FloatArray
-) -> tuple[list[Violation], float]:
-    """The planner's own check of the sampled plan; returns violations and the closest approach
-    (m; inf for a single vehicle)."""
+    ctx: SearchContext,
+    trajs: list[VehicleTrajectory],
+    plans: list[VehiclePlan],
+    t: FloatArray,
+    reported: int | None = None,
+) -> tuple[list[Violation], float, int]:
+    """The planner's own check of the sampled plan; returns violations, the closest approach
+    (m; inf for a single vehicle) and the separation misses left out (see
+    :func:`separation_violations`)."""
     pos = np.stack([tr.samples.positions for tr in trajs])  # (V, K, 2)
-    violations, closest = separation_violations(ctx, trajs, pos, t)
+    violations, closest, dropped = separation_violations(ctx, trajs, pos, t, reported)
     for i, (tr, vp) in enumerate(zip(trajs, plans)):
         violations += vehicle_violations(ctx, i, tr, vp, pos[i], t)
     if len(trajs) < 2:
         closest = float("inf")
-    return violations, closest
+    return violations, closest, dropped
 
 
 def separation_violations(
-    ctx: SearchContext, trajs: list[VehicleTrajectory], pos: FloatArray, t: FloatArray
-) -> tuple[list[Violation], float]:
+    ctx: SearchContext,
+    trajs: list[VehicleTrajectory],
+    pos: FloatArray,
+    t: FloatArray,
+    reported: int | None = None,
+) -> tuple[list[Violation], float, int]:
     """Pairs closer than their separation between samples ``pos`` ``(V, K, 2)`` (each vehicle
-    along its chord, minus the bound a dt^2 / 8 on its distance from it), and the closest
-    sampled approach (m); pairs far apart are skipped by bounding boxes (see
+    along its chord, minus the bound a dt^2 / 8 on its distance from it), the closest sampled
+    approach (m) and how many pairs were left out: only the ``reported`` worst are listed
+    (None: all). Pairs far apart are skipped by bounding boxes (see
     :mod:`fleetplan.search.proximity`)."""
     dt = float(t[1] - t[0]) if t.size > 1 else 0.0
     dev = np.array([s.a_bound for s in ctx.problem.specs]) * dt * dt / 8.0
     sep = ctx.problem.separation
     near = proximity(pos, sep, dev)
+    misses = near.misses
+    if reported is not None and len(misses) > reported:
+        worst = np.argsort([m.gap for m in misses], kind="stable")[:reported]
+        misses = tuple(misses[k] for k in np.sort(worst))
     violations = []
-    for miss in near.misses:
+    for miss in misses:
         i, j, k = miss.i, miss.j, miss.k
         a, b = trajs[i].id, trajs[j].id
         mid = 0.5 * (pos[i, k] + pos[j, k])
@@ -277,7 +441,7 @@ def separation_violations(
                 f"t = {t[k]:.2f} s (need {sep[i, j]:.3f} m)",
             )
         )
-    return violations, near.closest
+    return violations, near.closest, len(near.misses) - len(misses)
 
 
 def vehicle_violations(

@@ -29,8 +29,10 @@ __all__ = [
     "affordable_steps",
 ]
 
-#: After an interrupt, the final plan is built within this many seconds.
-INTERRUPT_GRACE_S = 1.0
+#: After an interrupt, the final plan is built within this many seconds (and written soon
+#: after: the caller's cost per sample counts in it), so that a Ctrl-C is answered by a written
+#: plan within 2 s even at 1000 vehicles (benchmarks/bench_large.py).
+INTERRUPT_GRACE_S = 0.8
 #: Arc-length spacings (m) of the profile grid, finest first; the search's own is about 0.1 m.
 PROFILE_DS_M = (DEFAULT_DS, 0.02, 0.2)
 #: Share of the build's time left for the profiles; the rest is for sampling and checking.

@@ -67,6 +67,10 @@ def solo_optimum(ctx: SearchContext) -> SoloResult:
     chosen: list[ShapeChoice] = []
     times = np.zeros(n)
     for i in range(n):
+        if ctx.should_stop():
+            rest, times[i:] = unsearched(ctx, range(i, n))
+            chosen += rest
+            break
         best = best_shape(ctx, i, effort)
         now = time.perf_counter()
         if np.isfinite(stage_end) and i + 1 < n:
@@ -84,6 +88,21 @@ def solo_optimum(ctx: SearchContext) -> SoloResult:
         times[i] = vehicle_plan(best.encoding, best.x, problem.limits[i], nodes, ds=ds).finish
     best_plan = Candidate.of([c.encoding for c in chosen], [c.x for c in chosen])
     return SoloResult(best_plan, times)
+
+
+def unsearched(ctx: SearchContext, free: range) -> tuple[list[ShapeChoice], FloatArray]:
+    """Out of time: vehicles ``free`` on their initial route shapes, unsearched, and their
+    finish times (s) on the search grid, profiled in one batch (one at a time took a quarter
+    of a second after a Ctrl-C at 1000 vehicles). Their tracks go to the context's cache."""
+    encodings = ctx.problem.encodings
+    fc = ctx.fleet_cost(encodings, free)
+    x = fc.initial()
+    tracks = fc.profiles(x[None])
+    choices = []
+    for i, track, sl in zip(free, tracks, fc.slices):
+        ctx.tracks.put(i, encodings[i], x[sl], track)
+        choices.append(ShapeChoice(float("nan"), x[sl], encodings[i]))
+    return choices, np.array([float(t.finish[0]) for t in tracks])
 
 
 def best_shape(ctx: SearchContext, i: int, effort: float = 1.0) -> ShapeChoice:
