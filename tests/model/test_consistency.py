@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from fleetplan.model.consistency import (
+    DRIVE_TIME_MAX_S,
     SEPARATION_TOLERANCE_M,
     check_consistency,
     separation_matrix,
@@ -130,3 +131,40 @@ def test_a_vehicle_must_move_but_a_full_turn_is_no_move() -> None:
         Scenario.from_dict(doc)
     still["goal"] = [1, 1, math.pi / 2]  # turning on the spot is a move
     assert Scenario.from_dict(doc).vehicles[0].goal[2] == math.pi / 2
+
+
+# -- the drive-time bound: memory grows with the time driven ----------------------------------
+def _slow_scene(limits: dict, override: dict | None = None) -> dict:
+    a = {"id": "a", "start": [0.0, 0.0, 0.0], "goal": [10.0, 0.0, 0.0], "radius": 0.2}
+    if override is not None:
+        a["limits"] = override
+    b = {"id": "b", "start": [0.0, 2.0, 0.0], "goal": [1.0, 2.0, 0.0], "radius": 0.2}
+    return {"name": "slow", "limits": limits, "vehicles": [a, b]}
+
+
+@pytest.mark.parametrize(
+    ("limits", "override", "field", "seconds"),
+    [
+        ({"v_max": 1e-6, "a_t_max": 1.0, "a_r_max": 1.0}, None, "limits.v_max", "1e+07 s"),
+        (
+            {"v_max": 1.0, "a_t_max": 1.0, "a_r_max": 1.0},
+            {"v_max": 1e-4},
+            "vehicles[0].limits.v_max",
+            "1e+05 s",
+        ),
+        ({"v_max": 1.0, "a_t_max": 1e-9, "a_r_max": 1.0}, None, "limits.a_t_max", "2e+05 s"),
+    ],
+)
+def test_a_drive_longer_than_the_limit_is_refused_naming_the_limit(
+    limits: dict, override: dict | None, field: str, seconds: str
+) -> None:
+    with pytest.raises(ScenarioError) as err:
+        Scenario.from_dict(_slow_scene(limits, override))
+    assert str(err.value).startswith(f"{field}: "), err.value
+    assert seconds in str(err.value) and "10000 s" in str(err.value), err.value
+
+
+def test_a_slow_drive_within_the_limit_validates() -> None:
+    # 10 m at 0.002 m/s: 5000 s, inside DRIVE_TIME_MAX_S.
+    Scenario.from_dict(_slow_scene({"v_max": 0.002, "a_t_max": 1.0, "a_r_max": 1.0}))
+    assert DRIVE_TIME_MAX_S == 10_000.0

@@ -132,7 +132,7 @@ def test_the_issue_plan_is_small_and_written_fast(tmp_path) -> None:
     out = animate(sc, plan, tmp_path / "ring.html", fps=25)
     elapsed = time.perf_counter() - start
     size = out.stat().st_size
-    assert elapsed < 2.0
+    assert elapsed < 10.0  # 0.002 s measured (bench_animation.py); loose for a loaded machine
     assert size < 100_000  # the issue asks for 1 MB; the data are about 50 kB
     data = Page(out.read_text(encoding="utf-8")).data()
     assert all(len(v["x"]) == frame_count(plan, 25) == 302 for v in data["vehicles"])

@@ -20,9 +20,10 @@ from fleetplan.model.obstacles import Circle, Polygon
 from fleetplan.model.vehicle import Vehicle
 
 if TYPE_CHECKING:
+    from fleetplan.model.limits import Limits
     from fleetplan.model.sitemap import SiteMap
 
-__all__ = ["SCENE_EXTENT_MAX_M", "check_consistency", "separation_matrix"]
+__all__ = ["DRIVE_TIME_MAX_S", "SCENE_EXTENT_MAX_M", "check_consistency", "separation_matrix"]
 
 # Two starts (or goals) exactly at the separation distance are allowed; this absorbs the rounding
 # of coordinates written with a few decimals.
@@ -34,6 +35,10 @@ SEPARATION_TOLERANCE_M = 1e-9
 #: plan in 0.7 GB and 30 s; a start at x = 1e9 m asked for 395 GiB. A larger site is planned in
 #: parts (or in larger units).
 SCENE_EXTENT_MAX_M = 2000.0
+#: The longest a vehicle may need for its own drive at the least (s): its start-to-goal distance
+#: d at v_max, or the 2 sqrt(d / a_t_max) of the triangle profile. The search's memory grows with
+#: the time driven as it does with the distance: 10 m at 1e-6 m/s asked for 73 GiB.
+DRIVE_TIME_MAX_S = 10_000.0
 
 #: (field, reason) of the first problem a check found.
 Problem = tuple[str, str]
@@ -47,8 +52,12 @@ def check_consistency(
     obstacles: Sequence[Circle | Polygon],
     min_separation: float | None,
     site: SiteMap | None = None,
+    limits: Sequence[Limits] = (),
 ) -> None:
     """Run every check (inside a model validator); the first problem fails validation.
+
+    ``limits`` are the vehicles' own limits (defaults with overrides applied), one per vehicle,
+    for the drive-time bound; without them that check is skipped.
 
     ``site`` is the scenario's map, whose polygons are the last of ``obstacles``: a start or goal
     on them is reported in map terms (``in an occupied map cell at (x, y)``).
@@ -62,6 +71,7 @@ def check_consistency(
             _moves(vehicles),
             _workspace(poses, radii, workspace),
             _extent(poses, workspace, obstacles),
+            _drive_time(poses, vehicles, limits),
             _obstacles(poses, radii, obstacles, site),
             _separation(poses[:, 0], required, "start", min_separation),
             _separation(poses[:, 1], required, "goal", min_separation),
@@ -181,6 +191,35 @@ def _extent(
             f"{'xy'[axis]} = {xy[n, axis]:.6g} m puts the scene {width_text} m across, over the "
             f"limit of {fmt(SCENE_EXTENT_MAX_M)} m (the search's memory grows with the distance "
             "driven; plan a large site in parts)"
+        ),
+    )
+
+
+def _drive_time(
+    poses: np.ndarray, vehicles: Sequence[Vehicle], limits: Sequence[Limits]
+) -> Finding:
+    """Every vehicle's least drive time (``poses`` ``(V, 2, 2)``) at most ``DRIVE_TIME_MAX_S``;
+    the field named is the limit that makes it long (the vehicle's override, else the default)."""
+    slow = []
+    for i, lim in enumerate(limits):
+        d = float(np.hypot(*(poses[i, 1] - poses[i, 0])))
+        by_speed, by_accel = d / lim.v_max, 2.0 * math.sqrt(d / lim.a_t_max)
+        if max(by_speed, by_accel) > DRIVE_TIME_MAX_S:
+            slow.append((i, d, by_speed >= by_accel))
+    if not slow:
+        return 0, None
+    i, d, speed = slow[0]
+    name = "v_max" if speed else "a_t_max"
+    override = vehicles[i].limits
+    own = override is not None and getattr(override, name) is not None
+    value = getattr(limits[i], name)
+    took = d / value if speed else 2.0 * math.sqrt(d / value)
+    return len(slow), (
+        f"vehicles[{i}].limits.{name}" if own else f"limits.{name}",
+        (
+            f"{fmt(value)} makes vehicles[{i}]'s {fmt(d)} m drive take at least {took:.3g} s, over "
+            f"the limit of {fmt(DRIVE_TIME_MAX_S)} s (the search's memory grows with the time "
+            "driven)"
         ),
     )
 

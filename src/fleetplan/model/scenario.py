@@ -147,8 +147,14 @@ class Scenario(SchemaModel):
 
     @model_validator(mode="after")
     def _consistent(self) -> Self:
+        limits = [self.vehicle_limits(i) for i in range(len(self.vehicles))]
         check_consistency(
-            self.vehicles, self.workspace, self.obstacles, self.min_separation, self.site_map
+            self.vehicles,
+            self.workspace,
+            self.obstacles,
+            self.min_separation,
+            self.site_map,
+            limits,
         )
         return self
 
