@@ -98,8 +98,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
             print(explain_infeasible(sc, result, args), file=sys.stderr)
     # Everything is written: the objects left are the process's last. Frozen, the cyclic
     # collector skips them, and the interpreter's exit takes 0.05 s instead of 0.3 s after a
-    # large plan (part of the 2 s a Ctrl-C may take); their memory is freed all the same.
-    gc.freeze()
+    # large plan (part of the 2 s a Ctrl-C may take); their memory is freed all the same. Only
+    # for large plans: an in-process caller keeps the cycles frozen with them.
+    if sum(len(v.samples.t) for v in result.vehicles) >= FREEZE_FROM_SAMPLES:
+        gc.freeze()
     if interrupted:
         print("interrupted: wrote the best plan found so far", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -128,6 +130,8 @@ def _check_outputs(args: argparse.Namespace) -> None:
 #: Measured cost of writing one vehicle-sample (s): the JSON writer 0.73 us (2 us with the
 #: compact columns of 1000 vehicles x 200 samples), the CSV 5.9 us, each rounded up so that
 #: the write fits in what the time limit (or the grace after a Ctrl-C) keeps back for it.
+#: Vehicle-samples from which the collector is spared the plan at exit (see cmd_plan).
+FREEZE_FROM_SAMPLES = 100_000
 JSON_S_PER_SAMPLE = 2.0e-6
 CSV_S_PER_SAMPLE = 6.0e-6
 
