@@ -5,8 +5,11 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
+import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +36,41 @@ def fleetplan_run(
         env=ENV,
         **kwargs,
     )
+
+
+def interrupt_plan(
+    scenario: Path, out: Path, after_s: float, before_signal: Callable[[], None] | None = None
+) -> tuple[int, str, str, float]:
+    """``fleetplan plan SCENARIO --out OUT -v`` in a subprocess, sent SIGINT ``after_s`` after it
+    logs that the search starts (``before_signal()`` runs just before the signal, the process
+    still running): its exit code, stdout, whole stderr, and the seconds from the signal to the
+    exit."""
+    proc = subprocess.Popen(
+        [str(FLEETPLAN), "plan", str(scenario), "--out", str(out), "-v"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=ENV,
+    )
+    try:
+        seen = []
+        for line in proc.stderr:  # type: ignore[union-attr]
+            seen.append(line)
+            if "planning:" in line:  # logged just before the search starts
+                break
+        time.sleep(after_s)
+        assert proc.poll() is None, "the search should still be running: " + "".join(seen)
+        if before_signal is not None:
+            before_signal()
+        sent = time.perf_counter()
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=60)
+        after = time.perf_counter() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    return proc.returncode, stdout, "".join(seen) + stderr, after
 
 
 def python_m(*argv: object) -> subprocess.CompletedProcess[str]:

@@ -8,7 +8,6 @@ import itertools
 import json
 import math
 import os
-import signal
 import subprocess
 import time
 from pathlib import Path
@@ -20,6 +19,7 @@ from cli.cli_checks import (
     ENV,
     FLEETPLAN,
     assert_verified,
+    interrupt_plan,
     no_stray_files,
     one_error_line,
     write_yaml,
@@ -192,33 +192,12 @@ def test_ctrl_c_writes_best_plan_and_exits_130(tmp_path: Path) -> None:
     scenario = write_yaml(tmp_path / "long.yaml", doc)
     out = tmp_path / "long.json"
     out.write_text("old result\n", encoding="utf-8")
-    proc = subprocess.Popen(
-        [str(FLEETPLAN), "plan", str(scenario), "--out", str(out), "-v"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env=ENV,
-    )
-    try:
-        # Wait until the search runs (-v logs "planning: ..." just before), then Ctrl-C.
-        seen = []
-        for line in proc.stderr:  # type: ignore[union-attr]
-            seen.append(line)
-            if "planning:" in line:
-                break
-        time.sleep(1.5)
-        assert proc.poll() is None, "the search should still be running: " + "".join(seen)
+
+    def still_old() -> None:
         assert out.read_text(encoding="utf-8") == "old result\n"  # replaced only when complete
-        sent = time.perf_counter()
-        proc.send_signal(signal.SIGINT)
-        stdout, stderr = proc.communicate(timeout=60)
-        stopped_after = time.perf_counter() - sent
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    stderr = "".join(seen) + stderr
-    assert proc.returncode == 130, stderr
+
+    code, stdout, stderr, stopped_after = interrupt_plan(scenario, out, 1.5, still_old)
+    assert code == 130, stderr
     assert "Traceback" not in stderr
     assert "interrupted" in stderr
     assert stopped_after < 20

@@ -9,15 +9,13 @@ limit. Every plan made here goes through the independent verifier.
 from __future__ import annotations
 
 import json
-import os
-import signal
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import pytest
 import yaml
+from cli.cli_checks import interrupt_plan
 
 from fleetplan.model.consistency import SCENE_EXTENT_MAX_M
 from fleetplan.model.errors import ScenarioError
@@ -90,29 +88,8 @@ def test_ctrl_c_writes_the_plan_promptly(tmp_path: Path) -> None:
     scenario = tmp_path / "fleet.yaml"
     scenario.write_text(yaml.safe_dump(random_scene(CTRL_C_FLEET, seed=3)), encoding="utf-8")
     out = tmp_path / "fleet.json"
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    args = [str(FLEETPLAN), "plan", str(scenario), "--out", str(out), "-v"]
-    proc = subprocess.Popen(
-        args, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True, env=env
-    )
-    try:
-        seen = []
-        for line in proc.stderr:  # type: ignore[union-attr]
-            seen.append(line)
-            if "planning:" in line:  # logged just before the search starts
-                break
-        time.sleep(CTRL_C_AFTER_S)
-        assert proc.poll() is None, "".join(seen)
-        sent = time.perf_counter()
-        proc.send_signal(signal.SIGINT)
-        _, stderr = proc.communicate(timeout=60)
-        after = time.perf_counter() - sent
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    stderr = "".join(seen) + stderr
-    assert proc.returncode == 130, stderr
+    code, _, stderr, after = interrupt_plan(scenario, out, CTRL_C_AFTER_S)
+    assert code == 130, stderr
     assert "stopping, writing the best plan so far" in stderr
     assert after <= CTRL_C_EXIT_S, f"{after:.2f} s from the signal to the exit"
     data = json.loads(out.read_text(encoding="utf-8"))
