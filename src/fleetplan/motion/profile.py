@@ -239,6 +239,32 @@ class TrajectorySample:
     a_r: FloatArray
 
 
+def hermite_parameter(
+    s: FloatArray,
+    s0: FloatArray,
+    h: FloatArray,
+    u0: FloatArray,
+    u1: FloatArray,
+    d0: FloatArray,
+    d1: FloatArray,
+) -> FloatArray:
+    """The curve parameter u at arc lengths ``s`` inside grid intervals ``[s0, s0 + h]`` whose
+    ends sit at ``u0``, ``u1`` with derivatives ``d0``, ``d1`` ``(..., 2)``: the cubic Hermite
+    u(s) with du/ds = 1/|B'(u)| at both ends, clipped to [0, 1]. Shapes broadcast."""
+    m0 = 1.0 / np.maximum(np.hypot(d0[..., 0], d0[..., 1]), 1e-300)
+    m1 = 1.0 / np.maximum(np.hypot(d1[..., 0], d1[..., 1]), 1e-300)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = np.where(h > 0, np.clip((s - s0) / h, 0.0, 1.0), 0.0)
+    x2, x3 = x * x, x * x * x
+    u = (
+        (2 * x3 - 3 * x2 + 1) * u0
+        + (x3 - 2 * x2 + x) * h * m0
+        + (-2 * x3 + 3 * x2) * u1
+        + (x3 - x2) * h * m1
+    )
+    return np.clip(u, 0.0, 1.0)
+
+
 @dataclass(frozen=True)
 class VelocityProfile:
     """The minimum-time profile of one path; what :func:`time_optimal_profile` returns."""
@@ -298,18 +324,7 @@ class VelocityProfile:
         h = gs[idx + 1] - gs[idx]
         _, d0, _ = self.path.evaluate(piece, u0)
         _, d1, _ = self.path.evaluate(piece, u1)
-        m0 = 1.0 / np.maximum(np.hypot(d0[:, 0], d0[:, 1]), 1e-300)
-        m1 = 1.0 / np.maximum(np.hypot(d1[:, 0], d1[:, 1]), 1e-300)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x = np.where(h > 0, np.clip((s - gs[idx]) / h, 0.0, 1.0), 0.0)
-        x2, x3 = x * x, x * x * x
-        u = (
-            (2 * x3 - 3 * x2 + 1) * u0
-            + (x3 - 2 * x2 + x) * h * m0
-            + (-2 * x3 + 3 * x2) * u1
-            + (x3 - x2) * h * m1
-        )
-        return piece, np.clip(u, 0.0, 1.0)
+        return piece, hermite_parameter(s, gs[idx], h, u0, u1, d0, d1)
 
     def sample(self, t: ArrayLike, *, delay: float = 0.0, scale: float = 1.0) -> TrajectorySample:
         """The trajectory at times ``t`` ``(K,)``.

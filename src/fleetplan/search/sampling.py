@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fleetplan.geometry.bezier import power_coefficients
-from fleetplan.motion.profile import TrajectorySample, VelocityProfile
+from fleetplan.motion.profile import TrajectorySample, VelocityProfile, hermite_parameter
 
 __all__ = ["BATCH_SAMPLES_MAX", "sample_profiles"]
 
@@ -168,15 +168,4 @@ def _locate(
     c = nodes.coefficients[piece]
     _, d0, _ = _evaluate(c, u0)
     _, d1, _ = _evaluate(c, u1)
-    m0 = 1.0 / np.maximum(np.hypot(d0[..., 0], d0[..., 1]), 1e-300)
-    m1 = 1.0 / np.maximum(np.hypot(d1[..., 0], d1[..., 1]), 1e-300)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x = np.where(h > 0, np.clip((s - nodes.gs[n]) / h, 0.0, 1.0), 0.0)
-    x2, x3 = x * x, x * x * x
-    u = (
-        (2 * x3 - 3 * x2 + 1) * u0
-        + (x3 - 2 * x2 + x) * h * m0
-        + (-2 * x3 + 3 * x2) * u1
-        + (x3 - x2) * h * m1
-    )
-    return piece, np.clip(u, 0.0, 1.0)
+    return piece, hermite_parameter(s, nodes.gs[n], h, u0, u1, d0, d1)
