@@ -7,13 +7,17 @@ import argparse
 import copy
 import itertools
 import json
+import logging
 import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+import shapely
 import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import fleetplan
 from fleetplan.cli import main as cli_main
@@ -21,6 +25,15 @@ from fleetplan.cli.clcbs import scenario_from_args
 from fleetplan.cli.parser import clcbs_kwargs, clcbs_options
 from fleetplan.io.clcbs import (
     CLCBS_DEFAULTS,
+    CLCBS_FOOTPRINT,
+    CLCBS_RULE_SEPARATION,
+    CLEARANCE_MARGIN_M,
+    Adjustment,
+    body_extents,
+    body_gaps,
+    car_corners,
+    check_clcbs_options,
+    clcbs_conversion,
     convert_clcbs,
     heading_from_yaw,
     in_instance_terms,
@@ -28,11 +41,14 @@ from fleetplan.io.clcbs import (
     read_instance,
     yaw_from_heading,
 )
-from fleetplan.model.scenario import Circle, Scenario, ScenarioError
+from fleetplan.model.scenario import Circle, Footprint, Scenario, ScenarioError
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "clcbs"
 EMPTY = FIXTURES / "map_50by50_obst0_agents5_ex0.yaml"
 OBSTACLE = FIXTURES / "map_50by50_obst25_agents5_ex0.yaml"
+#: Hand-made: a start body 0.5 m from an obstacle point, a car corner 1.59 mm past the map edge.
+TOUCHING = FIXTURES.parent / "clcbs_handmade" / "touching.yaml"
+CAR = Footprint(**CLCBS_FOOTPRINT)
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -75,14 +91,17 @@ def test_fixture_conversion(path: Path) -> None:
     sc = Scenario.from_dict(doc)
     W, H = data["map"]["dimensions"]
     assert sc.name == path.stem
-    assert sc.workspace == (0.0, 0.0, W, H)
-    assert sc.min_separation == 3.6
+    assert sc.workspace == (0.0, 0.0, W, H) and sc.adjustments == ()
+    # CL-CBS's car, and no rule between poses: the bodies themselves must not overlap.
+    assert sc.min_separation is None and sc.min_clearance == 0.0
+    assert sc.footprint == CAR == Footprint(front=2.0, rear=1.0, width=2.0)
     assert sc.ids == tuple(a["name"] for a in data["agents"])
     lim = sc.limits
     assert (lim.v_max, lim.a_t_max, lim.a_r_max) == (2.0, 1.0, 1.0)
     assert lim.curvature_max == pytest.approx(1 / 3) and lim.allow_reverse
-    for agent, vehicle in zip(data["agents"], sc.vehicles):
-        assert vehicle.radius == 1.8
+    for i, (agent, vehicle) in enumerate(zip(data["agents"], sc.vehicles)):
+        assert sc.vehicle_footprint(i) == CAR and vehicle.footprint is None
+        assert not vehicle.radius_given and sc.separation(i, (i + 1) % 5) == 0.0
         for key in ("start", "goal"):
             x, y, yaw = agent[key]
             vx, vy, heading = getattr(vehicle, key)
@@ -105,13 +124,15 @@ def test_fixture_conversion(path: Path) -> None:
 def test_conversion_details_and_options() -> None:
     doc = convert_clcbs(instance())
     assert doc["name"] == "clcbs-30x40-3agents"
+    assert doc["footprint"] == {"front": 2.0, "rear": 1.0, "width": 2.0}
+    assert "min_separation" not in doc and all("radius" not in v for v in doc["vehicles"])
     assert [v["start"][2] for v in doc["vehicles"]] == [0.0, -1.57, -3.14]
     assert [v["goal"][2] for v in doc["vehicles"]] == [-1.57, 1.57, 1.57]
     assert doc["obstacles"] == [{"circle": {"center": [12.5, 10.0], "radius": 0.8}}]
+    assert doc["workspace"] == [0.0, 0.0, 30.0, 40.0]
     custom = convert_clcbs(
         instance(),
         radius=1.0,
-        min_separation=None,
         obstacle_radius=0.5,
         v_max=3.0,
         a_t_max=0.5,
@@ -121,8 +142,8 @@ def test_conversion_details_and_options() -> None:
         name="mine",
     )
     sc = Scenario.from_dict(custom)
-    assert sc.name == "mine" and sc.min_separation is None
-    assert sc.separation(0, 1) == 2.0  # sum of radii when min_separation is None
+    assert sc.name == "mine" and sc.footprint is None
+    assert sc.min_separation == 2.0 and sc.separation(0, 1) == 2.0  # discs: 2 x radius
     assert {v.radius for v in sc.vehicles} == {1.0}
     assert sc.obstacles[0].radius == 0.5
     lim = sc.limits
@@ -218,6 +239,8 @@ def test_obstacles_may_be_null_as_in_yaml() -> None:
         ({"a_t_max": "1"}, "a_t_max: must be a finite number"),
         ({"obstacle_radius": None}, "obstacle_radius: must be a finite number"),
         ({"name": " "}, "name: must be a non-empty string"),
+        ({"radius": float("nan")}, "radius: must be a finite number"),
+        ({"clcbs_rule": True, "min_separation": 3.0}, "min_separation: clcbs_rule sets it"),
     ],
 )
 def test_bad_options(kwargs: dict[str, Any], message: str) -> None:
@@ -225,6 +248,10 @@ def test_bad_options(kwargs: dict[str, Any], message: str) -> None:
         convert_clcbs(instance(), **kwargs)
     with pytest.raises(TypeError, match="allow_reverse"):
         convert_clcbs(instance(), allow_reverse=1)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="clcbs_rule: must be True or False"):
+        convert_clcbs(instance(), clcbs_rule="yes")
+    with pytest.raises(TypeError, match="^footprint: unknown CL-CBS conversion option; known: "):
+        check_clcbs_options(footprint={"front": 1.0})
 
 
 def test_from_file_reads_instances() -> None:
@@ -232,6 +259,7 @@ def test_from_file_reads_instances() -> None:
     # Named after the file: a plan made by `fleetplan plan` must match the scenario that
     # `fleetplan verify` reads from the same file.
     assert sc.name == OBSTACLE.stem == Scenario.from_file(str(OBSTACLE), radius=1.8).name
+    assert Scenario.from_file(OBSTACLE, radius=1.8).min_separation == 3.6  # the old conversion
     assert len(sc.vehicles) == 5 and len(sc.obstacles) == 25
     assert sc.vehicles[1].start == (24.0, 44.0, -1.57)
     assert Scenario.from_dict(raw(OBSTACLE)).name == "clcbs-50x50-5agents"  # no file, no stem
@@ -320,18 +348,20 @@ def test_clcbs_options_for_plan() -> None:
 
 
 def test_a_car_boxed_in_at_its_goal_is_planned_and_verified(tmp_path: Path) -> None:
-    """CL-CBS map100by100 agents50 ex1's agent27 on a small map: its goal faces a point obstacle
-    0.16 m clear of the 1.8 m disc, with the map edge 0.2 m behind (every arc from it blocked
-    within 0.2 m). It used to be the one vehicle of that set with no route at all; the route now
-    shuffles into the pocket, and the plan is feasible and verified."""
+    """CL-CBS map100by100 agents50 ex1's agent27 on a small map, in the disc conversion
+    (``--radius 1.8``): its goal faces a point obstacle 0.16 m clear of the 1.8 m disc, with the
+    map edge 0.2 m behind (every arc from it blocked within 0.2 m). It used to be the one vehicle
+    of that set with no route at all; the route now shuffles into the pocket, and the plan is
+    feasible and verified."""
     instance = tmp_path / "pocket.yaml"
     instance.write_text(
         "map: {dimensions: [20, 10], obstacles: [[9.82, 5.25]]}\n"
         "agents:\n  - {name: a, start: [4, 3, 0], goal: [10, 8, 1.5708]}\n"
     )
     out = tmp_path / "r.json"
-    assert main(["plan", str(instance), "--out", str(out), "--time-limit", "30", "-q"]) == 0
-    assert main(["verify", str(instance), str(out), "-q"]) == 0
+    disc = ["--radius", "1.8"]
+    assert main(["plan", str(instance), "--out", str(out), "--time-limit", "30", "-q", *disc]) == 0
+    assert main(["verify", str(instance), str(out), "-q", *disc]) == 0
     doc = json.loads(out.read_text())
     assert doc["feasible"]
     directions = doc["vehicles"][0]["directions"]
@@ -364,11 +394,17 @@ def test_errors_of_the_converted_document_speak_of_agents() -> None:
     assert str(again) == "agents[3].start: 0.5 m from agents[10].start, closer than ..."
     untouched = ScenarioError("limits.v_max", "myvehicles[2] stays")  # a whole word only
     assert str(in_instance_terms(untouched)) == "limits.v_max: myvehicles[2] stays"
-    # The same through the public loader: two agents 2 m apart, closer than 3.6 m.
+    # The same through the public loader: two cars 1.5 m apart side by side, 2 m wide.
     doc = instance()
-    doc["agents"][1]["start"] = [5, 7, 0]
+    doc["agents"][1]["start"] = [5, 6.5, 0]
     with pytest.raises(ScenarioError) as info:
         Scenario.from_dict(doc)
+    assert str(info.value) == "agents[1].start: body overlaps the body of agents[0].start"
+    # 2 m apart the bodies touch, which is allowed; CL-CBS's own rule asks for 4.4721 m.
+    doc["agents"][1]["start"] = [5, 7, 0]
+    assert Scenario.from_dict(doc).min_separation is None
+    with pytest.raises(ScenarioError) as info:
+        Scenario.from_dict(doc, clcbs_rule=True)
     assert str(info.value).startswith("agents[1].start: 2 m from agents[0].start, closer than")
 
 
@@ -388,3 +424,132 @@ def test_a_converted_instance_plans_and_verifies() -> None:
     assert result.feasible and report.ok, report
     # 20 m at v_max 2 m/s and a_t_max 1 m/s^2: 2 s up, 8 s cruise, 2 s down.
     assert result.makespan == pytest.approx(12.0, abs=1e-2)
+
+
+# -- CL-CBS's car, its rule, the disc conversion ----------------------------------------------------
+def test_the_rule_is_cl_cbs_agent_collision() -> None:
+    """CL-CBS calls two cars in conflict when their rear axles are closer than
+    sqrt((2 LF)^2 + W^2) (``agentCollision``): LF = 2 m, W = 2 m."""
+    exact = math.hypot(2 * CLCBS_FOOTPRINT["front"], CLCBS_FOOTPRINT["width"])
+    assert CLCBS_RULE_SEPARATION == 4.4721 and abs(CLCBS_RULE_SEPARATION - exact) < 1e-4
+    sc = Scenario.from_dict(instance(), clcbs_rule=True)
+    assert sc.min_separation == 4.4721 and sc.footprint == CAR
+    assert sc.separation(0, 2) == 4.4721
+    discs = Scenario.from_dict(instance(), clcbs_rule=True, radius=1.0)
+    assert discs.min_separation == 4.4721 and discs.separation(0, 1) == 4.4721
+
+
+def test_radius_is_the_old_disc_conversion() -> None:
+    sc = Scenario.from_dict(instance(), radius=1.8)
+    assert sc.footprint is None and sc.min_separation == 3.6
+    assert all(v.radius == 1.8 and v.radius_given for v in sc.vehicles)
+    assert [sc.vehicle_footprint(i) for i in range(3)] == [None] * 3
+    assert Scenario.from_dict(instance(), radius=1.8, min_separation=5.0).min_separation == 5.0
+    assert Scenario.from_dict(instance(), min_separation=5.0).separation(0, 1) == 5.0
+
+
+# -- start and goal bodies that touch --------------------------------------------------------------
+def test_a_touching_instance_is_adjusted_and_says_so(caplog: pytest.LogCaptureFixture) -> None:
+    with caplog.at_level(logging.WARNING, logger="fleetplan.io.clcbs"):
+        conversion = clcbs_conversion(raw(TOUCHING), name="touching")
+    # Agent a's front edge at x = 7 is 0.5 m from (7.5, 5): shrunk to 0.49 m, rounded down to
+    # the micrometre. Agent b (yaw 3.14, facing the edge x = 0): front left corner at
+    # x = 2 + 2 cos(3.14) - sin(3.14), past the edge; the edge moves out to leave 1 cm.
+    corner = 2 + 2 * math.cos(3.14) - math.sin(3.14)
+    assert -1.6e-3 < corner < -1.5e-3
+    edge, shrunk = conversion.adjustments
+    assert edge == Adjustment(
+        "workspace[0]",
+        0.0,
+        math.floor((corner - CLEARANCE_MARGIN_M) * 1e6) / 1e6,
+        f"agents[1].start body reaches x = {corner:.6g} m",
+    )
+    assert shrunk.field == "obstacles[0].radius" and (shrunk.old, shrunk.reason) == (
+        0.8,
+        "agents[0].start body 0.5 m from map.obstacles[0]",
+    )
+    assert 0.49 - 1e-6 <= shrunk.new <= 0.49
+    doc = conversion.document
+    assert doc["workspace"] == [edge.new, 0.0, 20.0, 12.0]
+    assert [o["circle"]["radius"] for o in doc["obstacles"]] == [shrunk.new, 0.8]
+    assert "adjusted to fit the start and goal bodies" in doc["description"]
+    (record,) = caplog.records
+    assert record.getMessage().startswith("touching: adjusted to fit the start and goal bodies: ")
+    assert "obstacles[0].radius 0.8 -> 0.49 m" in record.getMessage()
+    assert shrunk.to_dict() == {
+        "field": "obstacles[0].radius",
+        "old": 0.8,
+        "new": shrunk.new,
+        "reason": shrunk.reason,
+    }
+    sc = Scenario.from_file(TOUCHING)
+    assert sc.adjustments == conversion.adjustments
+    # Every start and goal body keeps at least 1 cm from what was moved (up to the rounding).
+    poses = np.array([[*v.start] for v in sc.vehicles] + [[*v.goal] for v in sc.vehicles])
+    gaps = body_gaps(poses, np.array([sc.obstacles[0].center]))
+    assert gaps.min() - sc.obstacles[0].radius >= CLEARANCE_MARGIN_M - 1e-9
+    assert body_extents(poses)[:, 0].min() - sc.workspace[0] >= CLEARANCE_MARGIN_M - 1e-9
+
+
+def test_shrinking_stops_at_a_tenth_of_a_metre() -> None:
+    def with_point(x: float) -> dict[str, Any]:
+        doc = instance()  # agent a0's car at (5, 5) heading 0: front edge at x = 7
+        doc["map"]["obstacles"] = [[x, 5.0]]
+        return doc
+
+    conversion = clcbs_conversion(with_point(7.105))
+    (floor,) = conversion.adjustments
+    assert floor.new == 0.1  # 0.105 - 0.01 would be below the floor
+    Scenario.from_dict(with_point(7.105))  # 5 mm clear: valid
+    # 5 cm clear: even 0.1 m would overlap, so the obstacle is kept and the instance refused.
+    assert clcbs_conversion(with_point(7.05)).adjustments == ()
+    with pytest.raises(ScenarioError) as info:
+        Scenario.from_dict(with_point(7.05))
+    assert str(info.value) == "agents[0].start: body overlaps obstacles[0]"
+    # Discs: the clearance is from the disc's edge.
+    (disc,) = clcbs_conversion(with_point(6.3), radius=1.0).adjustments
+    assert disc.new == pytest.approx(0.29, abs=1e-6) and disc.new <= 0.29
+
+
+@pytest.mark.parametrize(
+    ("x", "edge"),
+    [
+        (1.0, -0.01),  # the rear edge exactly on the map edge: moved out by 1 cm
+        (1.005, -0.005),  # 5 mm inside: moved to leave 1 cm
+        (1.02, 0.0),  # 2 cm inside: left alone
+        (0.995, -0.015),  # 5 mm outside: moved (CL-CBS's rounded yaws leave up to 1.6 mm)
+        (0.98, None),  # 2 cm outside: left alone, and refused
+    ],
+)
+def test_map_edges_a_body_comes_within_a_centimetre_of(x: float, edge: float | None) -> None:
+    doc = instance()
+    doc["agents"][0]["start"] = [x, 5, 0]  # the car reaches 1 m behind: x - 1
+    converted = convert_clcbs(doc)
+    if edge is None:
+        assert converted["workspace"][0] == 0.0
+        with pytest.raises(ScenarioError) as info:
+            Scenario.from_dict(doc)
+        assert str(info.value) == "agents[0].start: body leaves workspace [0, 0, 30, 40]"
+        return
+    assert converted["workspace"][0] == pytest.approx(edge, abs=1.1e-6)
+    assert converted["workspace"][0] <= edge + 1e-9
+    assert Scenario.from_dict(doc).workspace[1:] == (0.0, 30.0, 40.0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.tuples(st.floats(-20, 20), st.floats(-20, 20), st.floats(-4, 4)),
+    st.tuples(st.floats(-20, 20), st.floats(-20, 20)),
+)
+def test_body_geometry_agrees_with_shapely(pose: tuple, point: tuple) -> None:
+    poses = np.array([pose])
+    body = shapely.Polygon(CAR.corners_at(pose))
+    assert np.allclose(car_corners(poses)[0], CAR.corners_at(pose))
+    assert body_gaps(poses, np.array([point]))[0, 0] == pytest.approx(
+        body.distance(shapely.Point(point)), abs=1e-9
+    )
+    assert np.allclose(body_extents(poses)[0], body.bounds)
+    disc = shapely.Point(pose[:2]).buffer(1.5, quad_segs=256)
+    assert body_gaps(poses, np.array([point]), 1.5)[0, 0] == pytest.approx(
+        disc.distance(shapely.Point(point)), abs=1e-4
+    )

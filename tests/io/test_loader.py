@@ -14,6 +14,7 @@ from fleetplan.io.loader import ScenarioDocument, read_scenario_document, scenar
 from fleetplan.model.scenario import Scenario
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "clcbs"
+TOUCHING = FIXTURES.parent / "clcbs_handmade" / "touching.yaml"
 EMPTY = FIXTURES / "map_50by50_obst0_agents5_ex0.yaml"
 
 
@@ -77,11 +78,11 @@ def test_bad_option_values_are_the_callers_errors() -> None:
 def test_a_converter_bug_is_still_one_scenario_error(monkeypatch: pytest.MonkeyPatch) -> None:
     seen: list[Any] = []
 
-    def broken(data: Any, **options: Any) -> dict[str, Any]:
+    def broken(data: Any, **options: Any) -> Any:
         seen.append(options)
         raise KeyError("start")
 
-    monkeypatch.setattr(loader, "convert_clcbs", broken)
+    monkeypatch.setattr(loader, "clcbs_conversion", broken)
     with pytest.raises(ScenarioError) as info:
         Scenario.from_dict(instance())
     assert str(info.value) == "<document>: cannot convert CL-CBS instance (KeyError: 'start')"
@@ -98,6 +99,22 @@ def test_files_dispatch_the_same_way(tmp_path: Path) -> None:
     assert {v["radius"] for v in converted.data["vehicles"]} == {1.0}
     # The model reads exactly what the loader hands it.
     assert Scenario.from_file(EMPTY, radius=1.0) == Scenario.from_document(converted)
+    assert converted.adjustments == ()
+
+
+def test_what_a_conversion_adjusted_reaches_the_scenario() -> None:
+    """The obstacles and map edges a conversion moved travel on the document into
+    ``Scenario.adjustments`` (and a copy with other planner settings keeps them)."""
+    converted = read_scenario_document(TOUCHING)
+    assert [a.field for a in converted.adjustments] == ["workspace[0]", "obstacles[0].radius"]
+    sc = Scenario.from_document(converted)
+    assert sc.adjustments == converted.adjustments
+    assert sc.with_planner(particles=4).adjustments == converted.adjustments
+    # Read back from the file it converts to, the scenario is the same problem; what was
+    # adjusted is the conversion's record, not the file's.
+    again = Scenario.from_dict(sc.to_dict())
+    assert again.adjustments == () and again.obstacles == sc.obstacles
+    assert again.workspace == sc.workspace
 
 
 def test_a_ros_map_yaml_is_named_as_such() -> None:

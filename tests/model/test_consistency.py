@@ -77,13 +77,15 @@ def test_workspace_edges_are_inside() -> None:
     bounds = (0.0, 0.0, 10.0, 100.0)
     touching = [vehicle(0, (radius, 1.0), radius), vehicle(1, (10.0 - radius, 1.0), radius)]
     check_consistency(touching, bounds, (), None)
+    # Up to WORKSPACE_TOLERANCE_M (1e-6 m) outside still counts as inside.
+    check_consistency([vehicle(0, (radius - 5e-7, 1.0), radius)], bounds, (), None)
     with pytest.raises(ScenarioError) as info:
         Scenario.from_dict(
             {
                 "name": "edge",
                 "workspace": list(bounds),
                 "limits": LIMITS,
-                "vehicles": [vehicle(0, (radius - 1e-6, 1.0), radius).to_dict()],
+                "vehicles": [vehicle(0, (radius - 1e-5, 1.0), radius).to_dict()],
             }
         )
     # Its goal, straight ahead, leaves too: one more problem.

@@ -13,12 +13,15 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
+from fleetplan.io.clcbs import check_clcbs_options
 from fleetplan.model.scenario import PlannerConfig, ScenarioError
 
 __all__ = [
+    "CLCBS_PREFIX",
     "DEFAULT_SETTING",
     "SCENARIO_SUFFIXES",
     "BatchError",
+    "check_clcbs_setting",
     "check_setting",
     "common_root",
     "expand_paths",
@@ -30,6 +33,8 @@ __all__ = [
 
 SCENARIO_SUFFIXES = (".yaml", ".yml", ".json")
 DEFAULT_SETTING = "default"
+#: How a setting's name spells a CL-CBS conversion option: ``clcbs.clcbs_rule=true``.
+CLCBS_PREFIX = "clcbs."
 
 
 class BatchError(ValueError):
@@ -157,6 +162,16 @@ def check_setting(setting: Mapping[str, Any]) -> dict[str, Any]:
     except ScenarioError as exc:
         raise BatchError(f"--set planner.{exc.field}: {exc.reason}") from None
     return dict(setting)
+
+
+def check_clcbs_setting(options: Mapping[str, Any]) -> dict[str, Any]:
+    """CL-CBS conversion options (:func:`fleetplan.io.clcbs.clcbs_conversion`'s keywords)
+    checked before anything runs; returns a plain dict copy of those given."""
+    try:
+        check_clcbs_options(**options)
+    except (TypeError, ValueError) as exc:
+        raise BatchError(f"CL-CBS option {exc}") from None
+    return dict(options)
 
 
 def setting_string(setting: Mapping[str, Any]) -> str:

@@ -54,6 +54,7 @@ def run_batch(
     progress: bool = True,
     task_timeout: float | None = None,
     root: str | os.PathLike[str] | None = None,
+    clcbs_options: Mapping[str, Any] | None = None,
 ) -> list[dict[str, Any]]:
     """Run every (instance, seed, setting) not yet in ``out_csv``; returns the rows of all the
     batch's tasks (those already stored, read back, and the new ones), in task order.
@@ -66,7 +67,10 @@ def run_batch(
     each row's key. ``task_timeout`` (s) abandons a task running that long (default
     ``3 x time limit + 30 s`` when a time limit is known, else never). ``root`` (a folder
     holding every instance) makes rows record instances relative to it, so the output can be
-    moved with them. ``progress`` shows a bar when stdout is a terminal.
+    moved with them. ``progress`` shows a bar when stdout is a terminal. ``clcbs_options``
+    (:func:`fleetplan.io.clcbs.clcbs_conversion`'s keywords) convert every CL-CBS instance; they
+    are part of each row's setting (``clcbs.clcbs_rule=true``), and a fleetplan scenario given
+    with them fails its row, as ``fleetplan plan`` refuses it.
 
     Bad input raises :class:`BatchError` before anything runs, and so does an output that
     another batch is writing (its lock names that process).
@@ -79,6 +83,7 @@ def run_batch(
         time_limit=time_limit,
         results_dir=results_dir,
         root=root,
+        clcbs_options=clcbs_options,
     )
     out = Path(out_csv)
     if out.is_dir():

@@ -22,7 +22,9 @@ from typing import Any
 from fleetplan import __version__
 from fleetplan.batch.columns import Key
 from fleetplan.batch.inputs import (
+    CLCBS_PREFIX,
     BatchError,
+    check_clcbs_setting,
     check_setting,
     expand_paths,
     parse_setting,
@@ -59,6 +61,7 @@ class Task:
     time_limit: float | None = None  # s; None: the scenario's planner.time_limit
     results_dir: str | None = None
     root: str | None = None
+    clcbs: tuple[tuple[str, Any], ...] = ()  # clcbs_conversion's keywords for a CL-CBS instance
 
     @property
     def recorded_instance(self) -> str:
@@ -104,12 +107,16 @@ def make_tasks(
     time_limit: float | None = None,
     results_dir: str | os.PathLike[str] | None = None,
     root: str | os.PathLike[str] | None = None,
+    clcbs_options: Mapping[str, Any] | None = None,
 ) -> list[Task]:
     """Every (instance, setting, seed) of the batch, instance-major; inputs are checked here.
 
     With ``root`` (a folder holding every instance, e.g. the folder given on the command line)
     rows record instances relative to it, so a results file moves with its instances.
+    ``clcbs_options`` (:func:`fleetplan.io.clcbs.clcbs_conversion`'s keywords) join every
+    setting's name as ``clcbs.<keyword>=<value>``.
     """
+    clcbs = check_clcbs_setting(clcbs_options or {})
     if time_limit is not None and not (
         isinstance(time_limit, (int, float)) and math.isfinite(time_limit) and time_limit > 0
     ):
@@ -118,7 +125,9 @@ def make_tasks(
     if not seed_list or any(s < 0 for s in seed_list):
         raise BatchError(f"--seeds: need at least one seed, all >= 0, got {list(seeds)!r}")
     parsed = [parse_setting(s) if isinstance(s, str) else check_setting(s) for s in settings]
-    by_string = {setting_string(s): s for s in parsed or [{}]}  # the same setting twice runs once
+    named = {f"{CLCBS_PREFIX}{k}": v for k, v in clcbs.items()}
+    # The same setting twice runs once.
+    by_string = {setting_string({**s, **named}): s for s in parsed or [{}]}
     instances = expand_paths(paths, exclude=results_dir)
     if not instances:
         raise BatchError(
@@ -137,6 +146,7 @@ def make_tasks(
             time_limit=None if time_limit is None else float(time_limit),
             results_dir=out_dir,
             root=None if root_dir is None else str(root_dir),
+            clcbs=tuple(sorted(clcbs.items())),
         )
         for path in instances
         for text, setting in by_string.items()
@@ -175,7 +185,7 @@ def run_task(task: Task) -> dict[str, Any]:
     row = empty_row(task)
     try:
         try:
-            scenario = Scenario.from_file(task.instance)
+            scenario = Scenario.from_file(task.instance, **dict(task.clcbs))
             if task.overrides:
                 scenario = scenario.with_planner(**dict(task.overrides))
         except ScenarioError as exc:

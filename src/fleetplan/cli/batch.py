@@ -27,6 +27,7 @@ from fleetplan.batch.store import read_rows
 from fleetplan.batch.summary import save_summary_plot, summarise_rows, summary_table
 from fleetplan.cli.errors import EXIT_INFEASIBLE, EXIT_OK, InputError
 from fleetplan.cli.inputs import console
+from fleetplan.cli.parser import clcbs_kwargs
 from fleetplan.cli.verify import print_json
 
 __all__ = ["batch_root", "cmd_batch", "cmd_bench_suite", "cmd_summary", "summary_document"]
@@ -56,6 +57,8 @@ def _run_batch_command(args: argparse.Namespace, paths: list[str], time_limit: f
     if args.results_dir is not None and Path(args.results_dir).is_file():
         raise InputError(f"--results-dir {args.results_dir}: is a file, expected a directory")
     workers = None if args.scheduler else args.workers
+    # Only when given: the rows of a batch without CL-CBS options keep their setting names.
+    conversion = {"clcbs_options": options} if (options := clcbs_kwargs(args)) else {}
     try:
         seeds = parse_seeds(args.seeds)
         rows = run_batch(
@@ -70,6 +73,7 @@ def _run_batch_command(args: argparse.Namespace, paths: list[str], time_limit: f
             progress=not args.quiet and sys.stdout.isatty(),
             task_timeout=args.task_timeout,
             root=batch_root(paths),
+            **conversion,
         )
     except BatchError as exc:
         raise InputError(str(exc)) from None

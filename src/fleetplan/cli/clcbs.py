@@ -13,12 +13,13 @@ from typing import Any
 import yaml
 
 from fleetplan.cli.errors import EXIT_OK, InputError
-from fleetplan.cli.inputs import load_plan
+from fleetplan.cli.inputs import load_plan, load_scenario
 from fleetplan.cli.parser import clcbs_kwargs
 from fleetplan.io.atomic import atomic_write_text
-from fleetplan.io.clcbs import convert_clcbs, is_clcbs
-from fleetplan.io.documents import load_document
+from fleetplan.io.clcbs import is_clcbs
+from fleetplan.io.documents import load_document, source_name
 from fleetplan.io.errors import ScenarioError
+from fleetplan.io.loader import scenario_document
 from fleetplan.io.schedule import export_schedule
 from fleetplan.model.scenario import Scenario
 
@@ -31,12 +32,7 @@ def scenario_from_args(
     """Load ``path`` as ``plan`` should: a CL-CBS instance converted with the options in
     ``args`` (named after the file), any other scenario as it is; then the planner overrides
     whose value is not None. CL-CBS options given for a non-CL-CBS file are bad input."""
-    try:
-        sc = Scenario.from_file(path, **clcbs_kwargs(args))
-    except ScenarioError:
-        raise
-    except ValueError as exc:  # a bad option value
-        raise InputError(str(exc)) from None
+    sc = load_scenario(path, args)
     overrides = {k: v for k, v in (planner_overrides or {}).items() if v is not None}
     return sc.with_planner(**overrides) if overrides else sc
 
@@ -48,13 +44,14 @@ def cmd_convert(args: argparse.Namespace) -> int:
         raise InputError(f"{args.instance}: not a CL-CBS instance (needs top-level agents and map)")
     options = {"name": Path(args.instance).stem or "clcbs", **clcbs_kwargs(args)}
     try:
-        document = convert_clcbs(data, **options)
+        converted = scenario_document(data, source_name(args.instance), **options)
         # Validate before writing: a file that would not load is never written.
-        Scenario.from_dict(data, **options)
+        sc = Scenario.from_document(converted)
     except ScenarioError:
         raise
     except ValueError as exc:  # a bad option value
         raise InputError(str(exc)) from None
+    document = dict(converted.data)
     if out.suffix.lower() == ".json":
         text = json.dumps(document, indent=2) + "\n"
     else:
@@ -64,9 +61,10 @@ def cmd_convert(args: argparse.Namespace) -> int:
         )
     atomic_write_text(out, text)
     if not args.quiet:
+        adjusted = f" ({len(sc.adjustments)} adjusted, see the warning)" if sc.adjustments else ""
         print(
             f"wrote {out}: {len(document['vehicles'])} vehicles, "
-            f"{len(document['obstacles'])} obstacles"
+            f"{len(document['obstacles'])} obstacles{adjusted}"
         )
     return EXIT_OK
 

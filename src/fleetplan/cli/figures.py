@@ -22,7 +22,7 @@ __all__ = ["cmd_animate", "cmd_plot"]
 def cmd_plot(args: argparse.Namespace) -> int:
     check_writable(args.out, "-o", directory=True)
     need_matplotlib()
-    sc = load_scenario(args.scenario)
+    sc = load_scenario(args.scenario, args)
     plan = load_plan(args.result)
     check_matching(sc, plan, args.result)
     for path in save_figures(sc, plan, args.out):
@@ -34,7 +34,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 def cmd_animate(args: argparse.Namespace) -> int:
     check_writable(args.out, "-o")
     need_matplotlib()
-    sc = load_scenario(args.scenario)
+    sc = load_scenario(args.scenario, args)
     plan = load_plan(args.result)
     check_matching(sc, plan, args.result)
     try:

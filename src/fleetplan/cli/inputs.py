@@ -3,6 +3,7 @@ checked before any work (bad ones are an :class:`~fleetplan.cli.errors.InputErro
 
 from __future__ import annotations
 
+import argparse
 import errno
 import importlib.util
 import logging
@@ -13,8 +14,9 @@ from rich.console import Console
 
 from fleetplan.cli.errors import InputError
 from fleetplan.cli.outputs import finish_pending
+from fleetplan.cli.parser import clcbs_kwargs
 from fleetplan.model.result import Plan, load_result
-from fleetplan.model.scenario import Scenario
+from fleetplan.model.scenario import Scenario, ScenarioError
 
 __all__ = [
     "PipeConsole",
@@ -48,9 +50,16 @@ def console(stderr: bool = False, width: int | None = None) -> Console:
     return PipeConsole(stderr=stderr, highlight=False, soft_wrap=True, width=width)
 
 
-def load_scenario(path: str) -> Scenario:
-    """The scenario file at ``path``."""
-    sc = Scenario.from_file(path)
+def load_scenario(path: str, args: argparse.Namespace | None = None) -> Scenario:
+    """The scenario file at ``path``; a CL-CBS instance converted with the CL-CBS options in
+    ``args`` (:func:`~fleetplan.cli.parser.clcbs_options`), which are bad input for another
+    file, as is a bad option value."""
+    try:
+        sc = Scenario.from_file(path, **(clcbs_kwargs(args) if args is not None else {}))
+    except ScenarioError:
+        raise
+    except ValueError as exc:  # a bad option value
+        raise InputError(str(exc)) from None
     log.info(
         "scenario %r from %s: %d vehicles, %d obstacles",
         sc.name,

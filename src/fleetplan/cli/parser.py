@@ -3,8 +3,10 @@ numpy, no library module, so ``fleetplan --help`` is instant).
 
 Each subcommand names the module and function that run it (``command_module``, ``handler``);
 :func:`fleetplan.cli.app.main` imports that module only when the command runs.
-:func:`clcbs_options` and :func:`clcbs_kwargs` are shared by ``plan``, ``convert`` and
-``export-schedule``, so all three read CL-CBS instances with the same options.
+:func:`clcbs_options` and :func:`clcbs_kwargs` are shared by every command that reads a scenario
+file, and so a CL-CBS instance (``plan``, ``verify``, ``validate``, ``plot``, ``animate``,
+``convert``, ``export-schedule``, ``export-ros``, ``batch``, ``bench-suite``): all of them convert
+with the same options, and a plan made with some is verified with the same.
 """
 
 from __future__ import annotations
@@ -51,18 +53,29 @@ LIMITS = (
 #: ``(flag, dest, convert_clcbs keyword, help)``; the defaults live in
 #: ``fleetplan.io.clcbs.CLCBS_DEFAULTS``.
 CLCBS_NUMBERS = (
-    ("--radius", "clcbs_radius", "radius", "vehicle disc radius, m (default 1.8)"),
+    (
+        "--radius",
+        "clcbs_radius",
+        "radius",
+        (
+            "every vehicle a disc of radius X m on its pose, with min_separation 2X, instead of "
+            "CL-CBS's car (default: the car, footprint front 2, rear 1, width 2 m)"
+        ),
+    ),
     (
         "--min-separation",
         "clcbs_min_separation",
         "min_separation",
-        "least centre distance of two vehicles, m (default 3.6)",
+        (
+            "least distance between two vehicles' poses, m (default: none, the bodies must not "
+            "overlap; 2X with --radius X; 4.4721 with --clcbs-rule)"
+        ),
     ),
     (
         "--obstacle-radius",
         "clcbs_obstacle_radius",
         "obstacle_radius",
-        "obstacle radius, m (default 0.8)",
+        "obstacle radius, m (default 0.8; shrunk where a start or goal body is closer)",
     ),
     ("--v-max", "clcbs_v_max", "v_max", "speed limit, m/s (default 2)"),
     ("--a-t-max", "clcbs_a_t_max", "a_t_max", "tangential acceleration limit, m/s^2 (default 1)"),
@@ -138,15 +151,17 @@ def whole(minimum: int, maximum: int | None = None, why: str = "") -> Callable[[
     return parse
 
 
-# -- CL-CBS options, shared by plan, convert and export-schedule --------------------------------
+# -- CL-CBS options, shared by every command that reads a scenario file -------------------------
 def clcbs_options(parser: argparse.ArgumentParser) -> None:
-    """Add the CL-CBS conversion options (``--radius`` ... ``--no-reverse``) to ``parser``.
+    """Add the CL-CBS conversion options (``--radius`` ... ``--clcbs-rule``) to ``parser``.
 
     They default to "not given", so :func:`clcbs_kwargs` passes only what the user typed and
     :func:`fleetplan.io.clcbs.convert_clcbs` keeps the single definition of the defaults.
     """
     group = parser.add_argument_group(
-        "CL-CBS instances", "how a CL-CBS instance becomes a scenario (ignored for other files)"
+        "CL-CBS instances",
+        "how a CL-CBS instance becomes a scenario (an error for other files); a result is "
+        "verified, drawn or exported with the options it was planned with",
     )
     for flag, dest, keyword, help_ in CLCBS_NUMBERS:
         zero_ok = keyword in ("radius", "min_separation")
@@ -164,6 +179,13 @@ def clcbs_options(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="forbid driving backwards (CL-CBS allows it)",
     )
+    group.add_argument(
+        "--clcbs-rule",
+        dest="clcbs_rule",
+        action="store_true",
+        help="add CL-CBS's fast conflict rule: poses (rear axles) at least 4.4721 m apart, "
+        "as min_separation (default: off, only the bodies must not overlap)",
+    )
 
 
 def clcbs_kwargs(args: argparse.Namespace) -> dict[str, Any]:
@@ -178,6 +200,8 @@ def clcbs_kwargs(args: argparse.Namespace) -> dict[str, Any]:
         kwargs["curvature_max"] = 1.0 / turning
     if getattr(args, "clcbs_no_reverse", False):
         kwargs["allow_reverse"] = False
+    if getattr(args, "clcbs_rule", False):
+        kwargs["clcbs_rule"] = True
     return kwargs
 
 
@@ -220,6 +244,7 @@ def _add_verify(add: AddCommand) -> None:
     p.add_argument("scenario")
     p.add_argument("result")
     p.add_argument("--json", action="store_true", help="print the report as one JSON document")
+    clcbs_options(p)
 
 
 def _add_validate(add: AddCommand) -> None:
@@ -227,6 +252,7 @@ def _add_validate(add: AddCommand) -> None:
     p.epilog = LIMITS
     p.add_argument("scenario")
     p.add_argument("--json", action="store_true", help="print the finding as one JSON document")
+    clcbs_options(p)
 
 
 def _add_init(add: AddCommand) -> None:
@@ -240,6 +266,7 @@ def _add_plot(add: AddCommand) -> None:
     p.add_argument("scenario")
     p.add_argument("result")
     p.add_argument("-o", "--out", required=True, metavar="DIR")
+    clcbs_options(p)
 
 
 def _add_animate(add: AddCommand) -> None:
@@ -249,6 +276,7 @@ def _add_animate(add: AddCommand) -> None:
     p.add_argument("-o", "--out", required=True, metavar="FILE")
     p.add_argument("--fps", type=positive(), default=20.0)
     p.add_argument("--speed", type=positive(), default=1.0, help="real-time factor")
+    clcbs_options(p)
 
 
 def _add_convert(add: AddCommand) -> None:
@@ -330,6 +358,7 @@ def _add_batch(add: AddCommand) -> None:
     p.add_argument(
         "--time-limit", type=number(True), metavar="S", help="planner time limit per task, s"
     )
+    clcbs_options(p)
 
 
 def _add_bench_suite(add: AddCommand) -> None:
@@ -347,6 +376,7 @@ def _add_bench_suite(add: AddCommand) -> None:
         metavar="S",
         help="per task, s (default 60)",
     )
+    clcbs_options(p)
 
 
 def _add_summary(add: AddCommand) -> None:
@@ -403,6 +433,7 @@ def _add_export_ros(add: AddCommand) -> None:
         metavar="S",
         help="the stamp of t = 0, s since the epoch (default 0)",
     )
+    clcbs_options(p)
 
 
 def _add_schema(add: AddCommand) -> None:

@@ -28,7 +28,7 @@ def cmd_export_ros(args: argparse.Namespace) -> int:
     # An .mcap path is one file; any other is a rosbag2 folder.
     check_writable(args.out, "-o", directory=not args.out.lower().endswith(".mcap"))
     need_rosbags()
-    sc = load_scenario(args.scenario)
+    sc = load_scenario(args.scenario, args)
     plan = load_plan(args.result)
     check_matching(sc, plan, args.result)
     try:

@@ -27,7 +27,7 @@ def print_json(document: Any) -> None:
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
-    sc = load_scenario(args.scenario)
+    sc = load_scenario(args.scenario, args)
     plan = load_plan(args.result)
     report = verify(sc, plan)
     if args.json:
@@ -38,7 +38,7 @@ def cmd_verify(args: argparse.Namespace) -> int:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
-    sc = load_scenario(args.scenario)
+    sc = load_scenario(args.scenario, args)
     if args.json:
         print_json(
             {

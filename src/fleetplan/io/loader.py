@@ -3,7 +3,7 @@ a document in the fleetplan scenario schema, ready for the model to validate.
 
 Two formats are read: fleetplan's own scenario schema (:mod:`fleetplan.model.scenario`), and
 CL-CBS benchmark instances (top-level ``agents`` and ``map``, no ``vehicles``), which are
-converted by :func:`fleetplan.io.clcbs.convert_clcbs`. The dispatch happens here and nowhere
+converted by :func:`fleetplan.io.clcbs.clcbs_conversion`. The dispatch happens here and nowhere
 else; the model sees only fleetplan documents.
 """
 
@@ -15,7 +15,13 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from fleetplan.io.clcbs import convert_clcbs, in_instance_terms, is_clcbs
+from fleetplan.io.clcbs import (
+    Adjustment,
+    Conversion,
+    clcbs_conversion,
+    in_instance_terms,
+    is_clcbs,
+)
 from fleetplan.io.documents import load_document, source_name, type_name
 from fleetplan.io.errors import ScenarioError
 
@@ -29,13 +35,16 @@ class ScenarioDocument:
     ``source`` names it in messages about the document as a whole (a file name, ``<text>``,
     ``<document>``); ``clcbs`` says it was converted from a CL-CBS instance, whose vehicle ``i``
     is the instance's agent ``i``; ``base_dir`` is the folder relative paths in it (a ``map:``)
-    start from: the file's folder, or None for the current directory.
+    start from: the file's folder, or None for the current directory. ``adjustments`` are the
+    obstacles the conversion shrank (:class:`~fleetplan.io.clcbs.Adjustment`), which the
+    model hands on as ``Scenario.adjustments``.
     """
 
     data: Mapping[str, Any]
     source: str
     clcbs: bool = False
     base_dir: Path | None = field(default=None, compare=False)  # where, not what
+    adjustments: tuple[Adjustment, ...] = ()
 
     def restate(self, err: ScenarioError) -> ScenarioError:
         """``err`` (found while validating ``data``) in the words of the original document."""
@@ -44,7 +53,7 @@ class ScenarioDocument:
 
 def read_scenario_document(path: str | os.PathLike[str], **clcbs_options: Any) -> ScenarioDocument:
     """Read a YAML/JSON scenario file; a CL-CBS instance is converted with ``clcbs_options``
-    (:func:`~fleetplan.io.clcbs.convert_clcbs`'s keywords) and named after the file's stem."""
+    (:func:`~fleetplan.io.clcbs.clcbs_conversion`'s keywords) and named after the file's stem."""
     data = load_document(path)
     stem = Path(path).stem or "clcbs"
     document = scenario_document(data, source_name(path), stem=stem, **clcbs_options)
@@ -59,7 +68,7 @@ def scenario_document(
 
     ``clcbs_options`` given for a document that is not a CL-CBS instance raise
     :class:`ScenarioError` (they would silently do nothing); a bad option value raises
-    ``ValueError`` (``TypeError`` for ``allow_reverse``), as :func:`convert_clcbs` does.
+    ``ValueError`` (``TypeError`` for ``allow_reverse``), as :func:`clcbs_conversion` does.
     """
     if not isinstance(data, Mapping):
         raise ScenarioError(source, f"top level must be a mapping, got {type_name(data)}")
@@ -77,7 +86,10 @@ def scenario_document(
     options = dict(clcbs_options)
     if stem is not None:
         options.setdefault("name", stem)
-    return ScenarioDocument(_convert(data, source, options, bool(clcbs_options)), source, True)
+    converted = _convert(data, source, options, bool(clcbs_options))
+    return ScenarioDocument(
+        converted.document, source, clcbs=True, adjustments=converted.adjustments
+    )
 
 
 def _is_ros_map(data: Mapping[str, Any]) -> bool:
@@ -87,9 +99,9 @@ def _is_ros_map(data: Mapping[str, Any]) -> bool:
 
 def _convert(
     data: Mapping[str, Any], source: str, options: dict[str, Any], options_given: bool
-) -> dict[str, Any]:
+) -> Conversion:
     try:
-        return convert_clcbs(data, **options)
+        return clcbs_conversion(data, **options)
     except ScenarioError:
         raise
     except Exception as exc:

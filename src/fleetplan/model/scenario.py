@@ -7,7 +7,7 @@ time in seconds, every angle in radians with headings measured from the x-axis::
     description: free text              # optional
     map: site.yaml                      # optional ROS occupancy-grid map, see model.sitemap
     workspace: [xmin, ymin, xmax, ymax] # optional (default: the map's extent, if any); every
-                                        # start and goal disc must lie inside
+                                        # start and goal body must lie inside (up to 1e-6 m)
     limits:                             # defaults for every vehicle
       v_max: 2.0                        # m/s, > 0, required
       a_t_max: 2.0                      # m/s^2 tangential, > 0, required
@@ -16,17 +16,33 @@ time in seconds, every angle in radians with headings measured from the x-axis::
       yaw_rate_max: null                # rad/s, > 0 when given
       curvature_max: null               # 1/m, > 0 when given
       allow_reverse: false
-    min_separation: 0.38                # m, centre to centre, every pair; null: sum of radii
+    footprint: {front: 2.0, rear: 1.0, width: 2.0}  # optional default body of every vehicle
+                                        # that gives neither radius nor footprint (see below)
+    min_separation: 0.38                # m, between poses (centre to centre), every pair;
+                                        # optional, see "Bodies" below
+    min_clearance: 0.0                  # m, >= 0: least distance between any two bodies
     vehicles:                           # 1 to 1000 vehicles
       - id: v1                          # non-empty, unique
         start: [0.5, 0.0, 0.0]          # [x, y, heading]
         goal: [2.0, 2.0, 0.0]
-        radius: 0.0                     # m, >= 0
+        radius: 0.0                     # m, >= 0: a disc about the pose; or instead
+        # footprint: {front: F, rear: B, width: W}   # m: a rectangle (not both)
         limits: {v_max: 1.5}            # optional per-vehicle override of any limit
     obstacles:                          # optional
       - circle: {center: [x, y], radius: r}
       - polygon: [[x, y], [x, y], [x, y]]   # simple, non-zero area, either orientation
     planner: {seed: 0, particles: 30, iterations: 50}  # optional, see PlannerConfig
+
+Bodies. A vehicle is a disc of ``radius`` centred on its pose, or a rectangle ``footprint``:
+``x in [-rear, front]``, ``y in [-width/2, width/2]`` in the body frame, x along the body heading
+(the path tangent forwards, the opposite in reverse), the pose at the origin (a car's rear axle);
+``front, rear >= 0`` with ``front + rear > 0``, ``width > 0``. A vehicle giving neither takes the
+scenario's ``footprint`` if there is one, else it is a disc of radius 0 (a point). No point of a
+body may be inside an obstacle or (by more than 1e-6 m) outside the workspace. Two bodies stay at
+least ``min_clearance`` apart at every instant; ``min_separation``, when given, bounds the pose
+distance as well. So two discs keep their poses ``max(min_separation, r_i + r_j +
+min_clearance)`` apart (:meth:`Scenario.separation`), and a pair with a rectangle keeps its
+poses ``min_separation`` apart (0 without it) and its bodies ``min_clearance`` apart.
 
 Every mapping rejects unknown keys, every number must be finite, and types are strict: ``"2"``
 is not a number and ``true`` is not 1 (an integer is fine where a float is expected). YAML 1.2
@@ -58,8 +74,16 @@ from collections.abc import Mapping
 from typing import Any, Self
 
 import numpy as np
-from pydantic import Field, ValidationError, ValidationInfo, field_validator, model_validator
+from pydantic import (
+    Field,
+    PrivateAttr,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
+from fleetplan.io.clcbs import Adjustment
 from fleetplan.io.documents import parse_document
 from fleetplan.io.loader import ScenarioDocument, read_scenario_document, scenario_document
 from fleetplan.model.config import PlannerConfig
@@ -69,11 +93,13 @@ from fleetplan.model.fields import Bounds, Name, NonNegativeNumber, SchemaModel,
 from fleetplan.model.limits import Limits, LimitsOverride
 from fleetplan.model.obstacles import Circle, Obstacle, Polygon
 from fleetplan.model.sitemap import BASE_DIR, MapSource, SiteMap
-from fleetplan.model.vehicle import Vehicle
+from fleetplan.model.vehicle import Footprint, Vehicle
 
 __all__ = [
     "MAX_VEHICLES",
+    "Adjustment",
     "Circle",
+    "Footprint",
     "Limits",
     "LimitsOverride",
     "MapSource",
@@ -99,10 +125,16 @@ class Scenario(SchemaModel):
     map: MapSource | None = None
     workspace: Bounds | None = Field(default=None, validate_default=True)
     limits: Limits
+    footprint: Footprint | None = None
     min_separation: NonNegativeNumber | None = None
+    min_clearance: NonNegativeNumber = 0.0
     vehicles: tuple[Vehicle, ...]
     obstacles: tuple[Obstacle, ...] = Field(default=(), validate_default=True)
     planner: PlannerConfig = Field(default_factory=PlannerConfig)
+
+    # What the conversion of another format changed to make the scenario valid (see
+    # :attr:`adjustments`); not part of the file schema.
+    _adjustments: tuple[Adjustment, ...] = PrivateAttr(default=())
 
     # -- field checks ------------------------------------------------------------------------
 
@@ -147,14 +179,16 @@ class Scenario(SchemaModel):
 
     @model_validator(mode="after")
     def _consistent(self) -> Self:
-        limits = [self.vehicle_limits(i) for i in range(len(self.vehicles))]
+        indices = range(len(self.vehicles))
         check_consistency(
             self.vehicles,
             self.workspace,
             self.obstacles,
             self.min_separation,
             self.site_map,
-            limits,
+            [self.vehicle_limits(i) for i in indices],
+            [self.vehicle_footprint(i) for i in indices],
+            self.min_clearance,
         )
         return self
 
@@ -186,7 +220,9 @@ class Scenario(SchemaModel):
     def from_document(cls, document: ScenarioDocument) -> Scenario:
         """Validate a document from :mod:`fleetplan.io.loader`; errors in its own words."""
         try:
-            return cls.model_validate(dict(document.data), context={BASE_DIR: document.base_dir})
+            scenario = cls.model_validate(
+                dict(document.data), context={BASE_DIR: document.base_dir}
+            )
         except ValidationError as exc:
             raise document.restate(scenario_error(exc)) from None
         except ScenarioError as exc:
@@ -200,6 +236,8 @@ class Scenario(SchemaModel):
                 document.source,
                 f"internal error ({type(exc).__name__}: {exc}); please report this bug",
             ) from exc
+        scenario._adjustments = tuple(document.adjustments)
+        return scenario
 
     # -- queries -----------------------------------------------------------------------------
 
@@ -218,27 +256,52 @@ class Scenario(SchemaModel):
     def ids(self) -> tuple[str, ...]:
         return tuple(v.id for v in self.vehicles)
 
+    @property
+    def adjustments(self) -> tuple[Adjustment, ...]:
+        """What the loader's conversion changed so that the start and goal bodies fit (a CL-CBS
+        instance: obstacle radii and map edges, :func:`fleetplan.io.clcbs.clcbs_conversion`),
+        one :class:`~fleetplan.io.clcbs.Adjustment` each (``field``, ``old``, ``new``,
+        ``reason``; ``to_dict()`` for JSON); empty for a scenario read as written. Kept by
+        :meth:`with_planner` and counted by ``==``; not written by :meth:`to_dict`, which writes
+        the changed values."""
+        return self._adjustments
+
+    def vehicle_footprint(self, i: int) -> Footprint | None:
+        """The rectangle of ``vehicles[i]``: its own ``footprint``, else the scenario's default
+        unless it gives ``radius`` itself; None for a disc vehicle (radius ``vehicles[i].radius``)."""
+        vehicle = self.vehicles[i]
+        if vehicle.footprint is not None or vehicle.radius_given:
+            return vehicle.footprint
+        return self.footprint
+
     def vehicle_limits(self, i: int) -> Limits:
         """The limits of ``vehicles[i]``: the defaults with its override applied."""
         override = self.vehicles[i].limits
         return self.limits if override is None else override.applied_to(self.limits)
 
     def separation(self, i: int, j: int) -> float:
-        """Least allowed centre distance (m) of vehicles ``i`` and ``j``; 0 for ``i == j``.
+        """Least allowed pose (reference point) distance (m) of vehicles ``i`` and ``j``; 0 for
+        ``i == j``.
 
-        ``min_separation`` when given, otherwise the sum of the two radii (discs may touch).
+        Two discs: ``max(min_separation or 0, r_i + r_j + min_clearance)``. A pair with a
+        rectangle: ``min_separation``, or 0 without it (its bodies are kept ``min_clearance``
+        apart by the body rule instead).
         """
         indices = range(len(self.vehicles))
         if indices[i] == indices[j]:  # also raises IndexError for a bad index
             return 0.0
-        if self.min_separation is not None:
-            return self.min_separation
-        return self.vehicles[i].radius + self.vehicles[j].radius
+        floor = 0.0 if self.min_separation is None else self.min_separation
+        if self.vehicle_footprint(i) is not None or self.vehicle_footprint(j) is not None:
+            return floor
+        radii = self.vehicles[i].radius + self.vehicles[j].radius
+        return max(floor, radii + self.min_clearance)
 
     def separation_matrix(self) -> np.ndarray:
         """:meth:`separation` for every pair; shape ``(V, V)``, symmetric, zero diagonal."""
-        radii = np.array([v.radius for v in self.vehicles], dtype=float)
-        return separation_matrix(radii, self.min_separation)
+        indices = range(len(self.vehicles))
+        rectangles = np.array([self.vehicle_footprint(i) is not None for i in indices])
+        radii = np.array([0.0 if r else v.radius for v, r in zip(self.vehicles, rectangles)])
+        return separation_matrix(radii, self.min_separation, self.min_clearance, rectangles)
 
     # -- writing -----------------------------------------------------------------------------
 
@@ -253,11 +316,24 @@ class Scenario(SchemaModel):
         if self.workspace is not None and (site is None or self.workspace != site.grid.extent):
             out["workspace"] = list(self.workspace)
         out["limits"] = self.limits.model_dump(mode="json")
+        if self.footprint is not None:
+            out["footprint"] = self.footprint.to_dict()
         if self.min_separation is not None:
             out["min_separation"] = self.min_separation
-        out["vehicles"] = [v.to_dict() for v in self.vehicles]
+        if self.min_clearance:
+            out["min_clearance"] = self.min_clearance
+        out["vehicles"] = [self._vehicle_dict(i) for i in range(len(self.vehicles))]
         out["obstacles"] = [o.to_dict() for o in self.own_obstacles]
         out["planner"] = self.planner.model_dump(mode="json")
+        return out
+
+    def _vehicle_dict(self, i: int) -> dict[str, Any]:
+        """``vehicles[i]`` in the file schema; one that takes the default footprint gives no
+        radius, so that it takes it again when read back."""
+        vehicle = self.vehicles[i]
+        out = vehicle.to_dict()
+        if self.footprint is not None and vehicle.footprint is None and not vehicle.radius_given:
+            del out["radius"]
         return out
 
     def with_planner(self, **overrides: Any) -> Scenario:

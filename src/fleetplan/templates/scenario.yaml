@@ -15,7 +15,7 @@ description: Two vehicles swapping sides of a 10 m x 10 m yard.
 # unless one is given. Long form: {file: site.yaml, unknown_is_obstacle: true, tolerance: 0.05}.
 # map: site.yaml
 
-# [xmin, ymin, xmax, ymax] in m. Optional; when given, every vehicle's start and goal disc must
+# [xmin, ymin, xmax, ymax] in m. Optional; when given, every vehicle's start and goal body must
 # lie inside it (and the planner keeps the vehicles inside).
 workspace: [0.0, 0.0, 10.0, 10.0]
 
@@ -29,16 +29,25 @@ limits:
   curvature_max: null     # path curvature, 1/m (> 0), or null for no bound
   allow_reverse: false    # may the planner drive backwards?
 
-# Least centre-to-centre distance of every pair of vehicles at all times, m (>= 0).
-# null (or absent): the sum of the two vehicles' radii, i.e. their discs may touch.
+# A rectangular body for every vehicle that gives neither radius nor footprint, m. Optional:
+# front (>= 0) ahead of the pose and rear (>= 0) behind it along the heading, width (> 0)
+# across; the pose is the body's reference point (a car's rear axle).
+# footprint: {front: 2.0, rear: 1.0, width: 2.0}
+
+# Least distance between the poses (disc centres) of every pair of vehicles at all times, m
+# (>= 0). null (or absent): only the bodies must not overlap (discs: the sum of the radii).
 min_separation: 0.8
+
+# Least distance between any two bodies (discs or rectangles) at all times, m (>= 0, default 0).
+# min_clearance: 0.1
 
 # 1 to 1000 vehicles. Starts must be at least the separation apart, and so must goals.
 vehicles:
   - id: left              # unique, non-empty
     start: [1.0, 5.0, 0.0]            # [x m, y m, heading rad]
     goal: [9.0, 5.0, 0.0]
-    radius: 0.3                       # disc radius, m (>= 0, default 0)
+    radius: 0.3                       # disc radius, m (>= 0, default 0); or instead
+    # footprint: {front: 0.5, rear: 0.5, width: 0.6}   # a rectangle, m (see above)
   - id: right
     start: [9.0, 4.0, 3.141592653589793]
     goal: [1.0, 4.0, 3.141592653589793]
@@ -46,7 +55,7 @@ vehicles:
     limits:                           # optional: only the keys given replace the defaults
       v_max: 1.5
 
-# Static obstacles. Start and goal discs must not overlap them. Default: none.
+# Static obstacles. Start and goal bodies must not overlap them. Default: none.
 obstacles:
   - circle: {center: [5.0, 7.5], radius: 0.5}                  # centre [x, y] m, radius m (> 0)
   - polygon: [[4.0, 1.0], [6.0, 1.0], [6.0, 2.0], [4.0, 2.0]]  # >= 3 vertices [x, y], simple
