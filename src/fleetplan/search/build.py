@@ -10,12 +10,20 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, replace
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from fleetplan.geometry.bezier import BezierPath, PathGrid, discretise
 from fleetplan.geometry.encoding import VehicleEncoding
+from fleetplan.geometry.footprint import (
+    WORKSPACE_TOLERANCE_M,
+    StepClearance,
+    SweptBodies,
+    obstacle_clearances,
+    pair_clearances,
+)
 from fleetplan.model.limits import Limits
 from fleetplan.model.result import Plan, Samples, VehicleTrajectory, Violation
 from fleetplan.motion.profile import (
@@ -394,15 +402,53 @@ def final_check(
     reported: int | None = None,
 ) -> tuple[list[Violation], float, int]:
     """The planner's own check of the sampled plan; returns violations, the closest approach
-    (m; inf for a single vehicle) and the separation misses left out (see
-    :func:`separation_violations`)."""
+    of two poses (m; inf for a single vehicle) and the separation misses left out (see
+    :func:`separation_violations`). Vehicles with a footprint are checked as rectangles in
+    continuous time against each other (:func:`body_violations`), the obstacles and the
+    workspace (:func:`fleetplan.geometry.footprint.obstacle_clearances`)."""
     pos = np.stack([tr.samples.positions for tr in trajs])  # (V, K, 2)
     violations, closest, dropped = separation_violations(ctx, trajs, pos, t, reported)
+    bodies = swept_bodies(ctx, trajs, pos, t)
+    swept: StepClearance | None = None
+    rectangles = np.flatnonzero([s.footprint is not None for s in ctx.problem.specs])
+    if bodies is not None:
+        body, left_out = body_violations(ctx, trajs, bodies, t, reported)
+        violations += body
+        dropped += left_out
+        if not ctx.problem.obstacles.empty:
+            swept = obstacle_clearances(ctx.problem.obstacles, bodies, rectangles)
+    rows = {int(v): r for r, v in enumerate(rectangles)}
     for i, (tr, vp) in enumerate(zip(trajs, plans)):
-        violations += vehicle_violations(ctx, i, tr, vp, pos[i], t)
+        own = None if swept is None or i not in rows else _row(swept, rows[i])
+        violations += vehicle_violations(ctx, i, tr, vp, pos[i], t, own)
     if len(trajs) < 2:
         closest = float("inf")
     return violations, closest, dropped
+
+
+def _row(swept: StepClearance, r: int) -> StepClearance:
+    """Row ``r`` of ``swept``: one vehicle's steps ``(S,)``."""
+    return StepClearance(swept.obstacle[r], swept.which[r], swept.workspace[r])
+
+
+def swept_bodies(
+    ctx: SearchContext, trajs: list[VehicleTrajectory], pos: FloatArray, t: FloatArray
+) -> SweptBodies | None:
+    """The fleet's bodies over every step of ``t`` (eq. B1 of
+    :mod:`fleetplan.geometry.footprint`) from the samples ``pos`` ``(V, K, 2)`` and their
+    headings; None when every vehicle is a disc (their checks are the pose rule's)."""
+    specs = ctx.problem.specs
+    if all(s.footprint is None for s in specs):
+        return None
+    headings = np.stack([tr.samples.heading for tr in trajs])  # (V, K)
+    return SweptBodies.of(
+        pos,
+        headings,
+        t,
+        np.array([s.a_bound for s in specs]),
+        [s.footprint for s in specs],
+        np.array([s.radius for s in specs]),
+    )
 
 
 def separation_violations(
@@ -416,15 +462,16 @@ def separation_violations(
     along its chord, minus the bound a dt^2 / 8 on its distance from it), the closest sampled
     approach (m) and how many pairs were left out: only the ``reported`` worst are listed
     (None: all). Pairs far apart are skipped by bounding boxes (see
-    :mod:`fleetplan.search.proximity`)."""
+    :mod:`fleetplan.search.proximity`). A pair with a rectangle has a pose rule only where its
+    separation is positive (``min_separation``); its bodies are :func:`body_violations`'."""
     dt = float(t[1] - t[0]) if t.size > 1 else 0.0
     dev = np.array([s.a_bound for s in ctx.problem.specs]) * dt * dt / 8.0
     sep = ctx.problem.separation
     near = proximity(pos, sep, dev)
-    misses = near.misses
-    if reported is not None and len(misses) > reported:
-        worst = np.argsort([m.gap for m in misses], kind="stable")[:reported]
-        misses = tuple(misses[k] for k in np.sort(worst))
+    disc = np.array([s.footprint is None for s in ctx.problem.specs])
+    posed = (disc[:, None] & disc[None, :]) | (sep > 0.0)
+    found = tuple(m for m in near.misses if posed[m.i, m.j])
+    misses = _worst(found, [m.gap for m in found], reported)
     violations = []
     for miss in misses:
         i, j, k = miss.i, miss.j, miss.k
@@ -441,7 +488,54 @@ def separation_violations(
                 f"t = {t[k]:.2f} s (need {sep[i, j]:.3f} m)",
             )
         )
-    return violations, near.closest, len(near.misses) - len(misses)
+    return violations, near.closest, len(found) - len(misses)
+
+
+_Item = TypeVar("_Item")
+
+
+def _worst(items: tuple[_Item, ...], gaps: list[float], reported: int | None) -> tuple[_Item, ...]:
+    """The ``reported`` items of least gap (None: all), in their order."""
+    if reported is None or len(items) <= reported:
+        return items
+    worst = np.argsort(gaps, kind="stable")[:reported]
+    return tuple(items[k] for k in np.sort(worst))
+
+
+def body_violations(
+    ctx: SearchContext,
+    trajs: list[VehicleTrajectory],
+    bodies: SweptBodies,
+    t: FloatArray,
+    reported: int | None = None,
+) -> tuple[list[Violation], int]:
+    """Pairs with a rectangle whose bodies may come closer than ``min_clearance`` over a step
+    (exact for the rigid mid-heading shapes on their chords, less the bound eq. B1: see
+    :func:`fleetplan.geometry.footprint.pair_clearances`), one per pair at its least step; only
+    the ``reported`` worst are listed (None: all). Returns them and how many were left out."""
+    need = ctx.problem.min_clearance
+    rect = np.array([s.footprint is not None for s in ctx.problem.specs])
+    found = pair_clearances(bodies, rect[:, None] | rect[None, :], need)
+    pairs = tuple(range(found.i.size))
+    listed = _worst(pairs, list(found.distance - need), reported)
+    out = []
+    for m in listed:
+        i, j, k, dist = int(found.i[m]), int(found.j[m]), int(found.k[m]), found.distance[m]
+        a, b = trajs[i].id, trajs[j].id
+        mid = 0.5 * (bodies.positions[i, k] + bodies.positions[j, k])
+        how = f"overlap by {-dist:.3f} m" if dist < 0.0 else f"come {dist:.3f} m apart"
+        out.append(
+            Violation(
+                "separation",
+                (a, b),
+                float(t[min(k, t.size - 1)]),
+                (float(mid[0]), float(mid[1])),
+                float(need - dist),
+                f"{a} and {b} bodies {how} at t = {t[min(k, t.size - 1)]:.2f} s "
+                f"(need {need:.3f} m apart)",
+            )
+        )
+    return out, len(pairs) - len(listed)
 
 
 def vehicle_violations(
@@ -451,9 +545,11 @@ def vehicle_violations(
     vp: VehiclePlan,
     pos: FloatArray,
     t: FloatArray,
+    swept: StepClearance | None = None,
 ) -> list[Violation]:
-    """Vehicle i's own violations: its path's curvature, and clearance of its samples ``pos``
-    ``(K, 2)`` from the obstacles and the workspace's walls."""
+    """Vehicle i's own violations: its path's curvature, and clearance from the obstacles and
+    the workspace's walls: of its samples ``pos`` ``(K, 2)`` for a disc, of its body over every
+    step (``swept``, ``(S,)`` each, see :func:`body_environment_violations`) for a rectangle."""
     spec = ctx.problem.specs[i]
     out: list[Violation] = []
     if not vp.profile.curvature_ok:
@@ -473,6 +569,8 @@ def vehicle_violations(
     field = ctx.problem.obstacles
     if field.empty:
         return out
+    if spec.footprint is not None:
+        return out + body_environment_violations(ctx, tr, pos, t, swept)
     clr = field.clearance(pos[None], spec.radius)
     hit_poly = bool(field.polygon_hits(pos[None], spec.radius)[0])
     if clr.worst[0] < -1e-9 or hit_poly:
@@ -489,6 +587,49 @@ def vehicle_violations(
                 depth,
                 f"{tr.id} hits {where} at ({pos[k, 0]:.2f}, {pos[k, 1]:.2f}) m, "
                 f"t = {t[k]:.2f} s, by {max(-clr.worst[0], 0.0):.3f} m",
+            )
+        )
+    return out
+
+
+def body_environment_violations(
+    ctx: SearchContext,
+    tr: VehicleTrajectory,
+    pos: FloatArray,
+    t: FloatArray,
+    swept: StepClearance | None,
+) -> list[Violation]:
+    """A rectangle vehicle's body against the obstacles and the workspace over every step:
+    ``swept`` ``(S,)`` each (:func:`fleetplan.geometry.footprint.obstacle_clearances`); the
+    deepest obstacle step and the farthest step outside the workspace (beyond
+    ``WORKSPACE_TOLERANCE_M``) are reported, at the step's first sample ``pos[k]``."""
+    if swept is None:
+        return []
+    field = ctx.problem.obstacles
+    out = []
+    worst = {
+        "obstacle": (swept.obstacle, -1e-9),
+        "workspace": (swept.workspace, -WORKSPACE_TOLERANCE_M),
+    }
+    for kind, (clearance, floor) in worst.items():
+        if not clearance.size or not clearance.min() < floor:
+            continue
+        k = int(np.argmin(clearance))
+        depth = float(-clearance[k])
+        where = (
+            "the workspace"
+            if kind == "workspace"
+            else f"obstacles[{field.scenario_index(int(swept.which[k]))}]"
+        )
+        out.append(
+            Violation(
+                kind,
+                (tr.id,),
+                float(t[k]),
+                (float(pos[k, 0]), float(pos[k, 1])),
+                depth,
+                f"{tr.id}'s body hits {where} at ({pos[k, 0]:.2f}, {pos[k, 1]:.2f}) m, "
+                f"t = {t[k]:.2f} s, by {depth:.3f} m",
             )
         )
     return out
