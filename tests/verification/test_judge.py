@@ -60,6 +60,7 @@ def test_valid_plan_passes_and_metrics_match_closed_forms():
 VERIFICATION_MODULES = {
     "fleetplan.verification",
     "fleetplan.verification.approach",
+    "fleetplan.verification.bodies",
     "fleetplan.verification.dynamics",
     "fleetplan.verification.environment",
     "fleetplan.verification.headings",

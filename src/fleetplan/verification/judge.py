@@ -3,14 +3,16 @@
 The judge shares nothing with what it judges: this package imports only numpy, shapely,
 :mod:`fleetplan.model.result` (data containers) and :mod:`fleetplan.model.scenario` (the problem
 statement).  Speeds, accelerations, curvature, separation and clearance are all re-derived from
-the sampled ``(t, x, y)`` of every vehicle; the reported ``heading``, ``v``, ``a_t`` and ``a_r``
-arrays are only compared against what is re-derived, never trusted.
+the sampled ``(t, x, y)`` of every vehicle; the reported ``v``, ``a_t`` and ``a_r`` arrays are
+only compared against what is re-derived, never trusted.  The reported ``heading`` is the body's
+orientation: it is checked against the direction of motion (:mod:`.headings`) and is what turns
+a rectangular body (:mod:`.bodies`).
 
 :func:`verify` runs one family of checks per module, in this order: :mod:`.structure`, then per
 vehicle :mod:`.poses`, :mod:`.headings`, :mod:`.dynamics` (from the finite differences of
 :mod:`.tracks`) and :mod:`.paths`, then :mod:`.separation` and :mod:`.environment` (both through
-the continuous-time bound of :mod:`.approach`).  Absolute tolerances (:mod:`.tolerances`) only
-absorb float noise.
+the continuous-time bounds of :mod:`.approach` for discs and :mod:`.bodies` for rectangles).
+Absolute tolerances (:mod:`.tolerances`) only absorb float noise.
 """
 
 from __future__ import annotations

@@ -42,6 +42,7 @@ CHECK_NAMES: tuple[str, ...] = (
     "path.endpoints",
     "path.end_headings",
     "separation",
+    "separation.body",
     "obstacle",
     "workspace",
 )
@@ -138,7 +139,8 @@ def _failure_line(c: Check) -> str:
 
 
 def _metric_lines(m: dict[str, Any]) -> list[str]:
-    """The summary's closing lines: closest approach, clearance, workspace margin, peaks."""
+    """The summary's closing lines: closest approach, closest bodies, clearance, workspace
+    margin, peaks."""
     lines = []
     if m.get("closest_pair") is not None:
         lines.append(
@@ -146,11 +148,20 @@ def _metric_lines(m: dict[str, Any]) -> list[str]:
             f"({m['closest_pair']} at t={fmt(m['closest_time'])} s); continuous lower bound "
             f"{fmt(m['closest_approach_bound'])} m ({m['closest_bound_pair']})"
         )
+    if m.get("closest_body_pair") is not None:
+        lines.append(
+            f"closest bodies: lower bound {fmt(m['closest_body_gap'])} m apart "
+            f"({m['closest_body_pair']} at t={fmt(m['closest_body_time'])} s)"
+        )
+    elif m.get("closest_body_gap") is not None:
+        lines.append(f"closest bodies: every pair over {fmt(m['closest_body_gap'])} m apart")
     if m.get("min_clearance_vehicle") is not None:
         lines.append(
             f"min obstacle clearance {fmt(m['min_clearance'])} m "
             f"({m['min_clearance_vehicle']}, {m['min_clearance_obstacle']})"
         )
+    elif m.get("min_clearance") is not None:
+        lines.append(f"min obstacle clearance: every body over {fmt(m['min_clearance'])} m")
     if m.get("min_workspace_margin") is not None:
         lines.append(f"min workspace margin {fmt(m['min_workspace_margin'])} m")
     for key, label, unit in _PEAKS:

@@ -1,11 +1,13 @@
-"""Animate a plan: vehicles as discs moving along their trajectories, written as GIF, MP4 or HTML.
+"""Animate a plan: vehicle bodies (discs, or rectangles turned to the heading) moving along their
+trajectories, written as GIF, MP4 or HTML.
 
 The suffix picks the format. GIF and MP4 are rendered with matplotlib by blitting
 (:mod:`fleetplan.viz.blit`): the static scene is drawn once, each frame only the moving artists
 (:mod:`fleetplan.viz.artists`). The HTML page draws the plan in the browser from the
 trajectory data (:mod:`fleetplan.viz.html`). All three show the same frames
 (:mod:`fleetplan.viz.frames`): one every ``speed / fps`` simulated seconds, the last instant
-always included; a pair closer than its required separation flashes red.
+always included; a pair too close (poses nearer than their required separation, or bodies
+nearer than ``min_clearance``) flashes red.
 """
 
 from __future__ import annotations

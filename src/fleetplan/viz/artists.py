@@ -1,6 +1,7 @@
 """What a GIF or MP4 frame shows, as matplotlib artists: the static scene (map, workspace,
-obstacles, start and goal markers, legend) drawn once, and the moving fleet (discs, headings,
-id labels, fading trails, red too-close lines, the clock) created once and updated in place.
+obstacles, start and goal markers, legend) drawn once, and the moving fleet (bodies: discs, or
+rectangles turned to the sample heading; headings, id labels, fading trails, red too-close
+lines, the clock) created once and updated in place.
 
 The moving artists are marked *animated*: a full canvas draw leaves them out, so that draw is
 the background a blitted frame restores before drawing only them (:mod:`fleetplan.viz.blit`).
@@ -18,6 +19,9 @@ from fleetplan.viz.draw import (
     Color,
     Fleet,
     arrow_length,
+    body_arrow_length,
+    body_corners,
+    body_outline,
     draw_environment,
     match_fleet,
     plan_title,
@@ -33,9 +37,11 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle, FancyArrow
+    from matplotlib.patches import Polygon as PolygonPatch
     from matplotlib.text import Text
 
     from fleetplan.model.scenario import Scenario
+    from fleetplan.model.vehicle import Footprint
 
 __all__ = [
     "FLASH",
@@ -59,9 +65,11 @@ MAX_LEGEND_VEHICLES = 12  # beyond this the legend would be taller than the figu
 class FleetArtists:
     """Everything that moves, created once on ``ax`` and updated in place by :meth:`update`.
 
-    ``discs``, ``headings``, ``labels`` and ``trails`` follow ``plan.vehicles``; a vehicle of
-    radius 0 is a marker (:class:`~matplotlib.lines.Line2D`) instead of a disc. :attr:`moving`
-    lists every one of them (all marked animated), in drawing order.
+    ``discs`` (the bodies), ``headings``, ``labels`` and ``trails`` follow ``plan.vehicles``; a
+    rectangle vehicle's body is a polygon (:class:`~matplotlib.patches.Polygon`) at its pose and
+    heading, a disc vehicle's a circle, one of radius 0 a marker
+    (:class:`~matplotlib.lines.Line2D`). :attr:`moving` lists every one of them (all marked
+    animated), in drawing order.
     """
 
     def __init__(self, ax: Axes, scenario: Scenario, plan: Plan, trail_s: float) -> None:
@@ -71,22 +79,28 @@ class FleetArtists:
         self.plan = plan
         self.colors = fleet.colors
         self.radii = fleet.radii
+        self.footprints = fleet.footprints
         self.trail_s = float(trail_s)
         scene_arrow = arrow_length(scenario, plan)
-        self.arrow_lengths = tuple(max(1.6 * r, 0.6 * scene_arrow) for r in fleet.radii)
+        self.arrow_lengths = tuple(
+            body_arrow_length(fp, r, 0.6 * scene_arrow)
+            for fp, r in zip(fleet.footprints, fleet.radii, strict=True)
+        )
         _draw_ends(ax, scenario, fleet, 0.6 * scene_arrow)
         self.trails: list[LineCollection] = []
-        self.discs: list[Circle | Line2D] = []
+        self.discs: list[Circle | Line2D | PolygonPatch] = []
         self.headings: list[FancyArrow] = []
         self.labels: list[Text] = []
-        for traj, radius, length, color in zip(
-            plan.vehicles, fleet.radii, self.arrow_lengths, fleet.colors, strict=True
+        for k, (traj, length, color) in enumerate(
+            zip(plan.vehicles, self.arrow_lengths, fleet.colors, strict=True)
         ):
             trail = LineCollection([], linewidths=2.0, zorder=4)
             ax.add_collection(trail)
             self.trails.append(trail)
-            x0, y0 = float(traj.samples.x[0]), float(traj.samples.y[0])
-            self.discs.append(_vehicle_marker(ax, x0, y0, radius))
+            s = traj.samples
+            x0, y0 = float(s.x[0]), float(s.y[0])
+            pose = (x0, y0, float(s.heading[0]))
+            self.discs.append(_vehicle_marker(ax, pose, fleet.radii[k], fleet.footprints[k]))
             self.headings.append(_heading_arrow(ax, x0, y0, length))
             self.labels.append(_id_label(ax, traj.id, x0, y0, color))
         self.pair_lines = LineCollection([], colors=[FLASH], linewidths=2.0, zorder=8)
@@ -107,16 +121,20 @@ class FleetArtists:
         ):
             x, y = (float(c) for c in state.positions[k])
             edge, face = (FLASH, FLASH_FACE) if k in flashing else (color, (*color[:3], 0.45))
-            if self.radii[k] > 0.0:  # a Circle (see _vehicle_marker)
+            heading = float(state.headings[k])
+            footprint = self.footprints[k]
+            if footprint is not None:  # a Polygon (see _vehicle_marker)
+                disc.set_xy(body_corners(footprint, (x, y, heading)))
+            elif self.radii[k] > 0.0:  # a Circle
                 disc.set_center((x, y))
-                disc.set_edgecolor(edge)
-                disc.set_facecolor(face)
             else:  # a Line2D marker
                 disc.set_data([x], [y])
                 disc.set_markeredgecolor(edge)
                 disc.set_markerfacecolor(face)
+            if footprint is not None or self.radii[k] > 0.0:
+                disc.set_edgecolor(edge)
+                disc.set_facecolor(face)
             length = self.arrow_lengths[k]
-            heading = float(state.headings[k])
             arrow.set_data(x=x, y=y, dx=length * math.cos(heading), dy=length * math.sin(heading))
             self.labels[k].set_position((x, y))
             self._update_trail(k, state)
@@ -149,16 +167,29 @@ class FleetArtists:
 
 def _draw_ends(ax: Axes, scenario: Scenario, fleet: Fleet, length: float) -> None:
     """Every vehicle's start (a small filled square) and goal (a hollow arrow of ``length`` (m)
-    and a dotted footprint, or a hollow marker for radius 0); static, drawn once."""
+    and a dotted body outline, or a hollow marker for radius 0); static, drawn once."""
     from matplotlib import patches as mpatches
 
-    for idx, color, radius in zip(fleet.index, fleet.colors, fleet.radii, strict=True):
+    for idx, color, radius, footprint in zip(
+        fleet.index, fleet.colors, fleet.radii, fleet.footprints, strict=True
+    ):
         start, goal = scenario.vehicles[idx].start, scenario.vehicles[idx].goal
         ax.plot(
             [float(start[0])], [float(start[1])], marker="s", markersize=5, color=color, zorder=3
         )
         pose_arrow(ax, goal, length, color, hollow=True)
-        if radius > 0.0:
+        if footprint is not None:
+            body_outline(
+                ax,
+                footprint,
+                goal,
+                fill=False,
+                edgecolor=color,
+                linestyle=":",
+                linewidth=1.0,
+                zorder=3,
+            )
+        elif radius > 0.0:
             ax.add_patch(
                 mpatches.Circle(
                     (float(goal[0]), float(goal[1])),
@@ -183,11 +214,17 @@ def _draw_ends(ax: Axes, scenario: Scenario, fleet: Fleet, length: float) -> Non
             )
 
 
-def _vehicle_marker(ax: Axes, x: float, y: float, radius: float) -> Circle | Line2D:
-    """A disc of ``radius`` (m) at ``(x, y)``; for radius 0 a marker of fixed screen size, which
+def _vehicle_marker(
+    ax: Axes, pose: tuple[float, float, float], radius: float, footprint: Footprint | None
+) -> Circle | Line2D | PolygonPatch:
+    """The body at ``pose`` ``(x, y, heading)``: the rectangle ``footprint`` turned to the
+    heading, else a disc of ``radius`` (m); for radius 0 a marker of fixed screen size, which
     keeps a point vehicle visible."""
     from matplotlib import patches as mpatches
 
+    x, y = pose[0], pose[1]
+    if footprint is not None:
+        return body_outline(ax, footprint, pose, linewidth=1.5, zorder=6)
     if radius > 0.0:
         disc = mpatches.Circle((x, y), radius, linewidth=1.5, zorder=6)
         ax.add_patch(disc)

@@ -1,6 +1,7 @@
 """Drawing helpers that :mod:`fleetplan.viz.plot` and :mod:`fleetplan.viz.animate` share: the
-plan's vehicles matched to the scenario's (colours, radii), the scene extent, the environment
-(workspace, obstacles, inflated outlines), pose arrows and the required pair separation.
+plan's vehicles matched to the scenario's (colours, bodies: disc radii or rectangular
+footprints), the scene extent, the environment (workspace, obstacles, inflated outlines), pose
+arrows, body outlines and the required pair separation.
 
 matplotlib is imported inside the functions that draw, so importing :mod:`fleetplan.viz` (as
 ``fleetplan plan`` does) costs nothing until a figure is made, and works without matplotlib.
@@ -20,8 +21,10 @@ from fleetplan.viz.mapimage import draw_map
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.patches import FancyArrow
+    from matplotlib.patches import Polygon as PolygonPatch
 
     from fleetplan.model.scenario import Scenario
+    from fleetplan.model.vehicle import Footprint
 
 __all__ = [
     "INFLATED_EDGE",
@@ -30,9 +33,13 @@ __all__ = [
     "Color",
     "Fleet",
     "arrow_length",
+    "body_arrow_length",
+    "body_corners",
+    "body_outline",
     "draw_environment",
     "match_fleet",
     "max_radius",
+    "max_reach",
     "plan_title",
     "pose_arrow",
     "scene_extent",
@@ -50,13 +57,15 @@ Color = tuple[float, float, float, float]
 @dataclass(frozen=True)
 class Fleet:
     """The plan's vehicles matched to the scenario's: ``index[k]`` is the scenario index of
-    ``plan.vehicles[k]``; colours and radii follow the scenario index so they stay the same in
-    every figure, whatever order the plan lists its vehicles in."""
+    ``plan.vehicles[k]``; colours and bodies follow the scenario index so they stay the same in
+    every figure, whatever order the plan lists its vehicles in. ``footprints[k]`` is the
+    rectangle of a rectangle vehicle (its ``radii[k]`` is 0), None for a disc."""
 
     trajectories: tuple[VehicleTrajectory, ...]
     index: tuple[int, ...]
     colors: tuple[Color, ...]
     radii: tuple[float, ...]
+    footprints: tuple[Footprint | None, ...]
 
 
 def vehicle_colors(n: int) -> list[Color]:
@@ -80,11 +89,16 @@ def match_fleet(scenario: Scenario, plan: Plan) -> Fleet:
                 f"(vehicles: {', '.join(ids)})"
             )
         index.append(ids.index(traj.id))
+    footprints = tuple(scenario.vehicle_footprint(i) for i in index)
     return Fleet(
         trajectories=tuple(plan.vehicles),
         index=tuple(index),
         colors=tuple(colors[i] for i in index),
-        radii=tuple(float(scenario.vehicles[i].radius) for i in index),
+        radii=tuple(
+            0.0 if fp is not None else float(scenario.vehicles[i].radius)
+            for i, fp in zip(index, footprints, strict=True)
+        ),
+        footprints=footprints,
     )
 
 
@@ -95,18 +109,57 @@ def plan_title(scenario: Scenario, plan: Plan) -> str:
 
 
 def max_radius(scenario: Scenario) -> float:
-    """The largest vehicle radius (m), 0 for a fleet of points."""
-    return max((float(v.radius) for v in scenario.vehicles), default=0.0)
+    """The largest disc radius (m) of the fleet, 0 for a fleet of points or rectangles."""
+    return max(
+        (
+            float(v.radius)
+            for i, v in enumerate(scenario.vehicles)
+            if scenario.vehicle_footprint(i) is None
+        ),
+        default=0.0,
+    )
+
+
+def max_reach(scenario: Scenario) -> float:
+    """The farthest any vehicle's body reaches from its pose (m): a disc's radius, a
+    rectangle's farthest corner."""
+    reach = [
+        float(v.radius) if fp is None else float(fp.reach)
+        for v, fp in ((v, scenario.vehicle_footprint(i)) for i, v in enumerate(scenario.vehicles))
+    ]
+    return max(reach, default=0.0)
+
+
+def body_corners(footprint: Footprint, pose: Sequence[float]) -> np.ndarray:
+    """The rectangle's corners at ``pose`` ``(x, y, heading)``: ``(4, 2)``, counter-clockwise."""
+    return footprint.corners_at(np.asarray(pose[:3], dtype=float))
+
+
+def body_arrow_length(footprint: Footprint | None, radius: float, scene_arrow: float) -> float:
+    """A heading arrow (m) that pokes out of the body: past a disc, or past the front."""
+    own = 1.6 * radius if footprint is None else 1.25 * float(footprint.front)
+    return max(own, scene_arrow)
+
+
+def body_outline(
+    ax: Axes, footprint: Footprint, pose: Sequence[float], **style: Any
+) -> PolygonPatch:
+    """The rectangle at ``pose`` as a polygon patch added to ``ax`` (``style``: patch keywords)."""
+    from matplotlib import patches as mpatches
+
+    patch = mpatches.Polygon(body_corners(footprint, pose), closed=True, **style)
+    ax.add_patch(patch)
+    return patch
 
 
 def scene_extent(scenario: Scenario, plan: Plan) -> tuple[float, float, float, float]:
     """``(xmin, ymin, xmax, ymax)`` (m) to show: the workspace if there is one, else everything
-    drawn; plus a margin so discs and arrows at the border stay visible."""
+    drawn; plus a margin so bodies and arrows at the border stay visible."""
     if scenario.workspace is not None:
         xmin, ymin, xmax, ymax = (float(c) for c in scenario.workspace)
     else:
         xmin, ymin, xmax, ymax = _drawn_bounds(scenario, plan)
-    pad = max(0.05 * max(xmax - xmin, ymax - ymin), 2.0 * max_radius(scenario), 0.5)
+    pad = max(0.05 * max(xmax - xmin, ymax - ymin), 2.0 * max_reach(scenario), 0.5)
     return xmin - pad, ymin - pad, xmax + pad, ymax + pad
 
 
@@ -136,8 +189,8 @@ def arrow_length(scenario: Scenario, plan: Plan) -> float:
 
 
 def draw_environment(ax: Axes, scenario: Scenario) -> None:
-    """Workspace rectangle, obstacles filled, and their outlines inflated by the largest vehicle
-    radius (the region a vehicle centre must avoid) dashed.
+    """Workspace rectangle, obstacles filled, and their outlines inflated by the largest disc
+    radius (the region a disc's centre must avoid) dashed.
 
     With a ``map:`` the map picture lies beneath everything, and the obstacles made of it are
     outlined (not filled, which would hide the cells; not inflated, which would cost a buffer

@@ -3,8 +3,10 @@
 Simulated time advances ``speed / fps`` seconds per frame over ``[0, makespan]``, the last instant
 always included. Positions and headings between samples are interpolated linearly in time
 (headings unwrapped first). A pair is too close when its centre distance is below its required
-separation ``scenario.separation(i, j)``. Every animation format (GIF, MP4, the HTML player)
-uses this one grid, so frame ``k`` shows the same instant in each.
+separation ``scenario.separation(i, j)``, or, for a pair with a rectangle, when the two bodies
+(rectangle at the frame's pose and heading, or disc) are closer than ``scenario.min_clearance``.
+Every animation format (GIF, MP4, the HTML player) uses this one grid, so frame ``k`` shows the
+same instant in each.
 """
 
 from __future__ import annotations
@@ -14,9 +16,10 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+import shapely
 
 from fleetplan.model.result import Plan
-from fleetplan.viz.draw import match_fleet, separation_matrix
+from fleetplan.viz.draw import Fleet, match_fleet, separation_matrix
 
 if TYPE_CHECKING:
     from fleetplan.model.scenario import Scenario
@@ -26,6 +29,7 @@ __all__ = [
     "AnimationError",
     "FleetStates",
     "FrameState",
+    "body_too_close_pairs",
     "check_rate",
     "fleet_states",
     "frame_count",
@@ -128,8 +132,11 @@ def fleet_states(scenario: Scenario, plan: Plan, times: np.ndarray) -> FleetStat
         positions[:, k, 1] = np.interp(times, s.t, s.y)
         # Unwrap first so that interpolating across +-pi does not spin the vehicle round.
         headings[:, k] = np.interp(times, s.t, np.unwrap(np.asarray(s.heading, dtype=float)))
-    required = separation_matrix(scenario, match_fleet(scenario, plan))
-    return FleetStates(times, positions, headings, tuple(too_close_pairs(positions, required)))
+    fleet = match_fleet(scenario, plan)
+    close = too_close_pairs(positions, separation_matrix(scenario, fleet))
+    bodies = body_too_close_pairs(positions, headings, fleet, float(scenario.min_clearance))
+    merged = tuple(frozenset(a | b) for a, b in zip(close, bodies, strict=True))
+    return FleetStates(times, positions, headings, merged)
 
 
 def too_close_pairs(
@@ -152,6 +159,67 @@ def too_close_pairs(
         for f, k, l in zip(*np.nonzero(distance < limit[None]), strict=True):
             pairs[start + int(f)].add((int(k), int(l)))
     return [frozenset(p) for p in pairs]
+
+
+def body_too_close_pairs(
+    positions: np.ndarray,
+    headings: np.ndarray,
+    fleet: Fleet,
+    clearance: float,
+    *,
+    max_elements: int = 4_000_000,
+) -> list[frozenset[tuple[int, int]]]:
+    """Per frame, the pairs ``(k, l)`` with a rectangle whose bodies overlap or are closer than
+    ``clearance`` (m); ``positions`` ``(F, V, 2)``, ``headings`` ``(F, V)``.
+
+    Pairs whose bounding discs (radius: each body's reach) stay ``clearance`` apart are skipped;
+    the others are measured by shapely, a rectangle as its polygon, a disc as its centre less
+    its radius. Frames are taken in chunks of about ``max_elements`` pair distances.
+    """
+    n_f, n_v = positions.shape[:2]
+    rect = np.array([fp is not None for fp in fleet.footprints], dtype=bool)
+    reach = np.array(
+        [r if fp is None else fp.reach for fp, r in zip(fleet.footprints, fleet.radii, strict=True)]
+    )
+    radii = np.asarray(fleet.radii, dtype=float)
+    k_idx, l_idx = np.triu_indices(n_v, k=1)
+    keep = rect[k_idx] | rect[l_idx]
+    k_idx, l_idx = k_idx[keep], l_idx[keep]
+    pairs: list[set[tuple[int, int]]] = [set() for _ in range(n_f)]
+    chunk = max(1, max_elements // max(1, k_idx.size))
+    for start in range(0, n_f if k_idx.size else 0, chunk):
+        p = positions[start : start + chunk]  # (c, V, 2)
+        d = np.linalg.norm(p[:, l_idx] - p[:, k_idx], axis=-1)  # (c, P)
+        f, q = np.nonzero(d - reach[k_idx] - reach[l_idx] < clearance)
+        if not f.size:
+            continue
+        f = f + start
+        k, l = k_idx[q], l_idx[q]
+        a = _bodies(fleet, positions, headings, f, k)
+        b = _bodies(fleet, positions, headings, f, l)
+        # The same tiny tolerance as for centres: bodies planned to touch do not flash; bodies
+        # that overlap (distance 0) do, touching or not.
+        close = shapely.distance(a, b) - radii[k] - radii[l] < clearance - 1e-9
+        close |= shapely.intersects(a, b) & ~shapely.touches(a, b)
+        for fi, ki, li in zip(f[close], k[close], l[close], strict=True):
+            pairs[int(fi)].add((int(ki), int(li)))
+    return [frozenset(p) for p in pairs]
+
+
+def _bodies(
+    fleet: Fleet, positions: np.ndarray, headings: np.ndarray, f: np.ndarray, k: np.ndarray
+) -> np.ndarray:
+    """Geometries ``(m,)`` of vehicles ``k`` at frames ``f`` (both ``(m,)``): a rectangle's
+    polygon, a disc's centre."""
+    out = shapely.points(positions[f, k])
+    for v in np.unique(k):
+        footprint = fleet.footprints[int(v)]
+        if footprint is None:
+            continue
+        at = k == v
+        poses = np.concatenate([positions[f[at], v], headings[f[at], v][:, None]], axis=1)
+        out[at] = shapely.polygons(footprint.corners_at(poses))
+    return out
 
 
 def frame_state(scenario: Scenario, plan: Plan, t: float) -> FrameState:

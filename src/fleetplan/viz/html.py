@@ -1,7 +1,8 @@
 """The HTML animation: one self-contained page that draws the plan in the browser.
 
 The page (:mod:`fleetplan.viz.player`) carries the fleet as data, not pictures: per vehicle its
-position and heading at every frame of :func:`fleetplan.viz.frames.frame_times` (the GIF's
+body (``radius``, or ``footprint`` ``[front, rear, width]`` in m for a rectangle, drawn turned to
+the heading), its position and heading at every frame of :func:`fleetplan.viz.frames.frame_times` (the GIF's
 frames), as integers in units of 1/:data:`SCALE` (1 mm, 1 mrad), plus the scene (workspace,
 obstacles, map picture inlined as a ``data:`` URI) and the too-close pairs of each frame. Nothing
 is fetched from the network. A 12 s plan of 4 vehicles at 20 fps is about 20 kB of data.
@@ -20,6 +21,7 @@ from fleetplan.io.atomic import atomic_write_text
 from fleetplan.model.result import Plan
 from fleetplan.viz.draw import (
     Color,
+    Fleet,
     arrow_length,
     match_fleet,
     max_radius,
@@ -61,7 +63,7 @@ def _rings(geometry: Any) -> list[list[list[float]]]:
 
 def _environment(scenario: Scenario) -> dict[str, Any]:
     """Workspace, obstacles (circles exact, the rest as rings), their outlines inflated by the
-    largest vehicle radius, and the map (picture and its polygons' outlines)."""
+    largest disc radius, and the map (picture and its polygons' outlines)."""
     import shapely
 
     site = getattr(scenario, "site_map", None)
@@ -92,6 +94,12 @@ def _environment(scenario: Scenario) -> dict[str, Any]:
     return out
 
 
+def _footprint(fleet: Fleet, k: int) -> list[float] | None:
+    """``[front, rear, width]`` (m) of a rectangle vehicle, None for a disc."""
+    fp = fleet.footprints[k]
+    return None if fp is None else [float(fp.front), float(fp.rear), float(fp.width)]
+
+
 def player_data(
     scenario: Scenario, plan: Plan, states: FleetStates, *, speed: float, trail_s: float
 ) -> dict[str, Any]:
@@ -105,6 +113,7 @@ def player_data(
                 "id": traj.id,
                 "color": _hex(fleet.colors[k]),
                 "radius": fleet.radii[k],
+                "footprint": _footprint(fleet, k),
                 "start": [float(c) for c in vehicle.start],
                 "goal": [float(c) for c in vehicle.goal],
                 "x": _fixed(states.positions[:, k, 0]),

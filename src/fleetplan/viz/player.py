@@ -3,8 +3,9 @@
 The script reads the fleet from the page's ``<script type="application/json" id="fleet-data">``
 (written by :mod:`fleetplan.viz.html`) and draws it on a canvas: the static scene (map picture,
 workspace, obstacles and their inflated outlines, start and goal markers) once into an offscreen
-canvas, then per animation frame that background, the fading trails, the discs with their
-headings and ids, and a red line between any pair closer than its required separation.
+canvas, then per animation frame that background, the fading trails, the bodies (discs, or
+rectangles turned to the heading) with their headings and ids, and a red line between any pair
+too close (:mod:`fleetplan.viz.frames`).
 Simulated time advances by ``speed`` times the wall-clock time between browser frames
 (``requestAnimationFrame``), and positions are interpolated linearly between the data frames, so
 the page plays at real time x speed whatever the display's refresh rate. A link may name the
@@ -78,7 +79,8 @@ PLAYER_JS = r"""
   const S = D.scale;  // data integers per metre (and per radian)
   const T = D.t, F = T.length, V = D.vehicles.length, END = T[F - 1];
   const veh = D.vehicles.map(function (v) {
-    return {id: v.id, color: v.color, r: v.radius, start: v.start, goal: v.goal,
+    return {id: v.id, color: v.color, r: v.radius, fp: v.footprint || null,
+      start: v.start, goal: v.goal,
       x: Float64Array.from(v.x, function (q) { return q / S; }),
       y: Float64Array.from(v.y, function (q) { return q / S; }),
       h: Float64Array.from(v.heading, function (q) { return q / S; })};
@@ -121,6 +123,19 @@ PLAYER_JS = r"""
     c.lineTo(bx - hw * Math.sin(h), by - hw * Math.cos(h)); c.closePath();
     if (hollow) { c.stroke(); } else { c.fill(); }
   }
+  // A vehicle's body at pose (x, y, h) as the current path: its rectangle [front, rear, width]
+  // turned to h, else its disc (at least minR pixels across, so a point vehicle shows).
+  function body(c, v, x, y, h, minR) {
+    if (v.fp) {
+      const f = v.fp[0], b = v.fp[1], w = v.fp[2] / 2, ch = Math.cos(h), sh = Math.sin(h);
+      ring(c, [[f, -w], [f, w], [-b, w], [-b, -w]].map(function (q) {
+        return [x + ch * q[0] - sh * q[1], y + sh * q[0] + ch * q[1]];
+      }));
+    } else {
+      c.beginPath(); c.arc(X(x), Y(y), Math.max(v.r * k, minR), 0, 2 * Math.PI);
+    }
+  }
+  function reach(v) { return v.fp ? Math.hypot(Math.max(v.fp[0], v.fp[1]), v.fp[2] / 2) : v.r; }
   function niceStep(span) {
     const raw = span / 8, p = Math.pow(10, Math.floor(Math.log10(raw))), m = raw / p;
     return p * (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10);
@@ -177,9 +192,9 @@ PLAYER_JS = r"""
       c.fillStyle = v.color;
       c.fillRect(X(v.start[0]) - 4, Y(v.start[1]) - 4, 8, 8);
       arrow(c, v.goal[0], v.goal[1], v.goal[2], D.arrow, v.color, true);
-      if (v.r > 0) {
+      if (v.fp || v.r > 0) {
         c.setLineDash([2, 3]); c.strokeStyle = v.color; c.lineWidth = 1;
-        c.beginPath(); c.arc(X(v.goal[0]), Y(v.goal[1]), v.r * k, 0, 2 * Math.PI); c.stroke();
+        body(c, v, v.goal[0], v.goal[1], v.goal[2], 0); c.stroke();
         c.setLineDash([]);
       }
     });
@@ -232,12 +247,11 @@ PLAYER_JS = r"""
     close.forEach(function (p) { flash.add(p[0]); flash.add(p[1]); });
     veh.forEach(function (v) { trail(ctx, v, t); });
     veh.forEach(function (v, i) {
-      const p = poses[i], px = X(p[0]), py = Y(p[1]), r = Math.max(v.r * k, 5);
-      const color = flash.has(i) ? RED : v.color;
-      ctx.beginPath(); ctx.arc(px, py, r, 0, 2 * Math.PI);
+      const p = poses[i], color = flash.has(i) ? RED : v.color;
+      body(ctx, v, p[0], p[1], p[2], 5);
       ctx.globalAlpha = 0.5; ctx.fillStyle = color; ctx.fill();
       ctx.globalAlpha = 1; ctx.strokeStyle = color; ctx.lineWidth = 1.5; ctx.stroke();
-      arrow(ctx, p[0], p[1], p[2], Math.max(1.6 * v.r, D.arrow), "#000", false);
+      arrow(ctx, p[0], p[1], p[2], Math.max(v.fp ? 1.25 * v.fp[0] : 1.6 * v.r, D.arrow), "#000", false);
     });
     ctx.strokeStyle = RED; ctx.lineWidth = 2;
     close.forEach(function (q) {
@@ -245,7 +259,7 @@ PLAYER_JS = r"""
       ctx.beginPath(); ctx.moveTo(X(a[0]), Y(a[1])); ctx.lineTo(X(b[0]), Y(b[1])); ctx.stroke();
     });
     veh.forEach(function (v, i) {
-      const p = poses[i], r = Math.max(v.r * k, 5);
+      const p = poses[i], r = Math.max(reach(v) * k, 5);
       label(ctx, v.id, X(p[0]) + 0.7 * r + 3, Y(p[1]) - 0.7 * r - 2, v.color);
     });
     ctx.restore();
@@ -305,7 +319,9 @@ PLAYER_JS = r"""
   const shown = veh.slice(0, D.legend_max);
   shown.forEach(function (v) {
     entry(v.id, function (g) {
-      g.beginPath(); g.arc(13, 8, 6, 0, 2 * Math.PI); g.globalAlpha = 0.5; g.fillStyle = v.color;
+      g.beginPath();
+      if (v.fp) { g.rect(5, 4, 16, 8); } else { g.arc(13, 8, 6, 0, 2 * Math.PI); }
+      g.globalAlpha = 0.5; g.fillStyle = v.color;
       g.fill(); g.globalAlpha = 1; g.strokeStyle = v.color; g.lineWidth = 1.5; g.stroke();
     });
   });

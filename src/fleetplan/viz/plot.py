@@ -25,6 +25,7 @@ from fleetplan.model.result import Plan, VehicleTrajectory
 from fleetplan.viz.draw import (
     Color,
     arrow_length,
+    body_outline,
     draw_environment,
     match_fleet,
     plan_title,
@@ -39,6 +40,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from fleetplan.model.scenario import Scenario, Vehicle
+    from fleetplan.model.vehicle import Footprint
 
 __all__ = [
     "plan_title",
@@ -98,7 +100,8 @@ def plot_paths(scenario: Scenario, plan: Plan, ax: Axes | None = None) -> Axes:
 
     Draws per vehicle the sampled path (one line, labelled with the id), the Bezier control
     polygons of its ``segments`` faintly (one line), start pose as a filled arrow and goal pose as
-    a hollow arrow, the vehicle footprint at both ends, and an id label at the start. Obstacles are
+    a hollow arrow, the vehicle's body at both ends (its disc, or its rectangle turned to the
+    pose's heading), and an id label at the start. Obstacles are
     filled with their inflated outline dashed, the workspace is a rectangle, violations are red
     crosses, and the aspect is equal.
     """
@@ -106,10 +109,11 @@ def plot_paths(scenario: Scenario, plan: Plan, ax: Axes | None = None) -> Axes:
     fleet = match_fleet(scenario, plan)
     draw_environment(ax, scenario)
     length = arrow_length(scenario, plan)
-    for traj, idx, color, radius in zip(
-        fleet.trajectories, fleet.index, fleet.colors, fleet.radii, strict=True
+    for traj, idx, color, radius, footprint in zip(
+        fleet.trajectories, fleet.index, fleet.colors, fleet.radii, fleet.footprints, strict=True
     ):
-        _draw_vehicle_path(ax, traj, scenario.vehicles[idx], color, radius, length)
+        body = radius if footprint is None else footprint
+        _draw_vehicle_path(ax, traj, scenario.vehicles[idx], color, body, length)
     if plan.violations:
         where = np.array([v.position for v in plan.violations], dtype=float)
         ax.scatter(
@@ -127,10 +131,15 @@ def plot_paths(scenario: Scenario, plan: Plan, ax: Axes | None = None) -> Axes:
 
 
 def _draw_vehicle_path(
-    ax: Axes, traj: VehicleTrajectory, vehicle: Vehicle, color: Color, radius: float, length: float
+    ax: Axes,
+    traj: VehicleTrajectory,
+    vehicle: Vehicle,
+    color: Color,
+    body: float | Footprint,
+    length: float,
 ) -> None:
-    """One vehicle of :func:`plot_paths`: path, control polygons, end poses, footprints, id."""
-    from matplotlib import patches as mpatches
+    """One vehicle of :func:`plot_paths`: path, control polygons, end poses, bodies (``body``: a
+    disc radius or a footprint), id."""
 
     ax.plot(traj.samples.x, traj.samples.y, color=color, linewidth=1.8, label=traj.id, zorder=4)
     polygons = _control_polygons(traj.segments)
@@ -148,19 +157,8 @@ def _draw_vehicle_path(
         )
     pose_arrow(ax, vehicle.start, length, color, hollow=False)
     pose_arrow(ax, vehicle.goal, length, color, hollow=True)
-    if radius > 0.0:
-        for pose, style in ((vehicle.start, "-"), (vehicle.goal, ":")):
-            ax.add_patch(
-                mpatches.Circle(
-                    (float(pose[0]), float(pose[1])),
-                    radius,
-                    fill=False,
-                    edgecolor=color,
-                    linestyle=style,
-                    linewidth=0.9,
-                    zorder=4,
-                )
-            )
+    for pose, style in ((vehicle.start, "-"), (vehicle.goal, ":")):
+        _end_body(ax, body, pose, color, style)
     ax.annotate(
         traj.id,
         (float(vehicle.start[0]), float(vehicle.start[1])),
@@ -171,6 +169,19 @@ def _draw_vehicle_path(
         fontweight="bold",
         zorder=6,
     )
+
+
+def _end_body(
+    ax: Axes, body: float | Footprint, pose: Sequence[float], color: Color, style: str
+) -> None:
+    """The outline of a body at an end ``pose``: its rectangle, or its disc (none for radius 0)."""
+    from matplotlib import patches as mpatches
+
+    outline = {"fill": False, "edgecolor": color, "linestyle": style, "linewidth": 0.9, "zorder": 4}
+    if not isinstance(body, (int, float)):
+        body_outline(ax, body, pose, **outline)
+    elif body > 0.0:
+        ax.add_patch(mpatches.Circle((float(pose[0]), float(pose[1])), float(body), **outline))
 
 
 def _control_polygons(segments: np.ndarray) -> np.ndarray:
