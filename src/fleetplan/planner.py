@@ -20,6 +20,7 @@ import logging
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,7 +33,7 @@ from fleetplan.search.candidate import Candidate
 from fleetplan.search.context import Budget, ProgressFn, SearchContext
 from fleetplan.search.joint import joint_strategy
 from fleetplan.search.prioritized.rounds import prioritized_strategy
-from fleetplan.search.problem import Problem
+from fleetplan.search.problem import BodySetup, Problem
 from fleetplan.search.record import Outcome, StageRecord
 from fleetplan.search.solo import solo_optimum
 
@@ -72,6 +73,11 @@ def compile_problem(scenario: Scenario) -> Problem:
         workspace=scenario.workspace,
         separation=scenario.separation_matrix(),
         config=scenario.planner,
+        bodies=BodySetup(
+            tuple(scenario.vehicle_footprint(i) for i in range(n)),
+            scenario.min_clearance,
+            bool(scenario.min_separation),
+        ),
     )
 
 
@@ -129,12 +135,20 @@ def plan(
         "iterations": cfg.iterations,
         "evaluations": ctx.counters.evaluations,
         "wall_time_s": wall,
-        "timing": problem.timing,
-        "stopped_early": ctx.should_stop(),
+        **_run_facts(scenario, problem, ctx),
         **_bounds(problem, solo.times, built.plan.makespan),
         **stages,
     }
     return replace(built.plan, planner=info)
+
+
+def _run_facts(scenario: Scenario, problem: Problem, ctx: SearchContext) -> dict[str, Any]:
+    """Whether timing was searched and the search stopped early, and what the conversion of
+    the scenario adjusted (obstacles shrunk, map edges moved to fit the start and goal bodies)."""
+    facts: dict[str, Any] = {"timing": problem.timing, "stopped_early": ctx.should_stop()}
+    if scenario.adjustments:
+        facts["adjustments"] = [a.to_dict() for a in scenario.adjustments]
+    return facts
 
 
 def _check_options(method: str, dt: float, output_s_per_sample: float) -> None:

@@ -2,7 +2,9 @@
 
 ``golden/golden.json`` was recorded by ``golden/record.py`` through the public API before the
 package was reorganised; a change that moves code must leave every value as it was (to 1e-9 s),
-and every plan passes the independent verifier.
+and every plan passes the independent verifier. The CL-CBS fixtures are held both as discs of
+1.8 m (the conversion before footprints, values from before the reorganisation) and on CL-CBS's
+car (``clcbs-car-*``, recorded when footprints came).
 """
 
 from __future__ import annotations

@@ -98,7 +98,8 @@ def test_relaxations_follow_the_violations() -> None:
     changes = [c for c, _ in relaxations(sc, _plan_stub((sep,)))]
     assert changes == ["without curvature_max", "with min_separation 0.7", "without the workspace"]
     lowered = dict(relaxations(sc, _plan_stub((sep,))))["with min_separation 0.7"]
-    assert lowered.min_separation == 0.7 and lowered.separation(0, 1) == 0.7
+    # The discs' radii (0.4 + 0.4) still hold them 0.8 m apart.
+    assert lowered.min_separation == 0.7 and lowered.separation(0, 1) == 0.8
     curv = _violation("curvature", ("a",), 0.3)
     assert [c for c, _ in relaxations(sc, _plan_stub((curv,)))] == ["without curvature_max"]
 

@@ -161,6 +161,8 @@ class SearchContext:
             self.problem.obstacles,
             self.cost,
             traffic,
+            [self.problem.bodies[i] for i in free] if self.problem.bodies else None,
+            (self.problem.min_clearance, self.problem.pose_rule),
         )
 
     def solo_cost(
@@ -168,8 +170,16 @@ class SearchContext:
     ) -> FleetCost:
         """The cost of vehicle i alone on route shape ``encoding`` (against ``traffic``)."""
         spec = self.problem.specs[i]
+        bodies = [self.problem.bodies[i]] if self.problem.bodies else None
         return FleetCost(
-            [spec], [encoding], np.zeros((1, 1)), self.problem.obstacles, self.cost, traffic
+            [spec],
+            [encoding],
+            np.zeros((1, 1)),
+            self.problem.obstacles,
+            self.cost,
+            traffic,
+            bodies,
+            (self.problem.min_clearance, self.problem.pose_rule),
         )
 
     def track(self, i: int, encoding: VehicleEncoding, x: FloatArray) -> Track:

@@ -32,6 +32,7 @@ separation is then what the vehicles do.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from types import SimpleNamespace
 from typing import TypeVar
@@ -44,11 +45,21 @@ from fleetplan.geometry.bezier import PathGrid, discretise
 from fleetplan.geometry.encoding import VehicleEncoding
 from fleetplan.geometry.obstacles import ObstacleField
 from fleetplan.model.limits import Limits
-from fleetplan.model.vehicle import Vehicle
+from fleetplan.model.vehicle import Footprint, Vehicle
 from fleetplan.motion.profile import GridProfile, grid_profile, sample_grid_track
+from fleetplan.search.bodies import (
+    Body,
+    BodyTrack,
+    body_tracks,
+    cover_nodes,
+    cover_positions,
+    required_matrix,
+    sample_headings,
+)
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
+IntArray = NDArray[np.intp]
 _Batch = TypeVar("_Batch")
 
 INFEASIBLE = 1.0e3
@@ -88,7 +99,8 @@ def search_nodes(nodes_per_piece: int, pieces: int) -> int:
 
 @dataclass(frozen=True)
 class VehicleSpec:
-    """What the cost needs to know of one vehicle (limits as floats; inf = no limit)."""
+    """What the cost needs to know of one vehicle (limits as floats; inf = no limit); ``radius``
+    is its disc's (0 for a rectangle vehicle, whose ``footprint`` is given)."""
 
     id: str
     radius: float
@@ -98,6 +110,7 @@ class VehicleSpec:
     friction_ellipse: bool
     yaw_rate_max: float
     curvature_max: float
+    footprint: tuple[float, float, float] | None = None  # (front, rear, width) m; None: a disc
 
     @property
     def a_bound(self) -> float:
@@ -105,17 +118,23 @@ class VehicleSpec:
         return float(np.hypot(self.a_t_max, self.a_r_max))
 
     @classmethod
-    def from_model(cls, vehicle: Vehicle, lim: Limits) -> VehicleSpec:
-        """The spec of ``vehicle`` under its limits ``lim`` (the defaults with its override)."""
+    def from_model(
+        cls, vehicle: Vehicle, lim: Limits, footprint: Footprint | None = None
+    ) -> VehicleSpec:
+        """The spec of ``vehicle`` under its limits ``lim`` (the defaults with its override),
+        with its ``footprint`` (None: a disc of its radius)."""
         return cls(
             vehicle.id,
-            float(vehicle.radius),
+            0.0 if footprint is not None else float(vehicle.radius),
             float(lim.v_max),
             float(lim.a_t_max),
             float(lim.a_r_max),
             bool(lim.friction_ellipse),
             np.inf if lim.yaw_rate_max is None else float(lim.yaw_rate_max),
             np.inf if lim.curvature_max is None else float(lim.curvature_max),
+            None
+            if footprint is None
+            else (float(footprint.front), float(footprint.rear), float(footprint.width)),
         )
 
 
@@ -137,13 +156,15 @@ class Traffic:
     """Vehicles already planned, sampled every ``dt`` from t = 0: ``positions`` ``(G, K, 2)``.
 
     After its last sample a vehicle stays where it is (at its goal). ``a_bound`` ``(G,)`` bounds
-    each one's acceleration; ``separation`` ``(F, G)`` is the distance each free vehicle must keep
-    from each of them; ``deviation`` ``(G, K)`` (m, default 0) how far each sample may be from
+    each one's acceleration; ``separation`` ``(F, G)`` is the pose distance each free vehicle
+    must keep from each of them (see :mod:`fleetplan.search.bodies`); ``deviation`` ``(G, K)`` (m, default 0) how far each sample may be from
     the true position on the curve (from :func:`fleetplan.motion.profile.sample_grid_track`);
     ``until`` ``(G,)`` (default: never) the sample index from which each one is out of the
     picture: intervals from it on are not checked. A vehicle that leaves the picture keeps its
     last position rather than jumping away, because a jump would be read as a straight drive
-    across the map within one interval.
+    across the map within one interval. ``bodies`` ``(G,)`` (default: discs of no radius, whose
+    separation says it all) with, when some are rectangles, their body heading ``units``
+    ``(G, K, 2)`` and angle bounds ``unit_err`` ``(G, K)`` (rad).
     """
 
     positions: FloatArray
@@ -152,6 +173,24 @@ class Traffic:
     dt: float
     deviation: FloatArray | None = None
     until: FloatArray | None = None
+    bodies: tuple[Body, ...] | None = None
+    units: FloatArray | None = None
+    unit_err: FloatArray | None = None
+
+    @property
+    def rectangles(self) -> bool:
+        """Whether some planned vehicle has a rectangle body (then ``units`` are given)."""
+        return self.bodies is not None and any(b.rectangle for b in self.bodies)
+
+    def padded_units(self, k: int) -> tuple[FloatArray, FloatArray]:
+        """Heading units ``(G, k, 2)`` and their angle bounds ``(G, k)``, holding the last."""
+        assert self.units is not None and self.unit_err is not None
+        u, e = self.units, self.unit_err
+        g, n, _ = u.shape
+        if k <= n:
+            return u[:, :k], e[:, :k]
+        tail = np.broadcast_to(u[:, -1:], (g, k - n, 2))
+        return np.concatenate([u, tail], axis=1), np.concatenate([e, np.zeros((g, k - n))], 1)
 
     def __post_init__(self) -> None:
         if self.deviation is None:
@@ -238,13 +277,17 @@ class _TrafficWindows:
     """The planned vehicles' samples padded to ``cap`` samples, computed once per FleetCost:
     ``positions`` ``(G, cap, 2)``, interval deviation bounds ``deviation`` ``(G, cap-1)`` and
     their running maximum ``running`` ``(G, cap-1)``, window ``boxes`` ``(G, n_cap, 4)`` and
-    ``present`` ``(G, n_cap)`` (the window starts before the vehicle leaves the picture)."""
+    ``present`` ``(G, n_cap)`` (the window starts before the vehicle leaves the picture),
+    ``until`` ``(G,)`` and the distances ``required`` ``(F', G)`` of the free tracks. With
+    rectangles, G counts the planned vehicles' body tracks rather than the vehicles."""
 
     positions: FloatArray
     deviation: FloatArray
     running: FloatArray
     boxes: FloatArray
     present: BoolArray
+    until: FloatArray
+    required: FloatArray
 
 
 class FleetCost:
@@ -262,6 +305,8 @@ class FleetCost:
         obstacles: ObstacleField,
         settings: CostSettings,
         traffic: Traffic | None = None,
+        bodies: Sequence[Body] | None = None,
+        rules: tuple[float, bool] = (0.0, False),
     ) -> None:
         self.specs = specs
         self.encodings = encodings
@@ -291,6 +336,26 @@ class FleetCost:
         lo, hi = zip(*(e.bounds() for e in encodings))
         self.lower = np.concatenate(lo)
         self.upper = np.concatenate(hi)
+        self._setup_bodies(bodies, rules)
+
+    def _setup_bodies(self, bodies: Sequence[Body] | None, rules: tuple[float, bool]) -> None:
+        """The free vehicles' bodies (default: their discs) and the tracks the checks use."""
+        self.bodies = (
+            list(bodies) if bodies is not None else [Body.disc(s.radius) for s in self.specs]
+        )
+        self.clearance, self.pose_rule = float(rules[0]), bool(rules[1])
+        self.tracks: list[BodyTrack] = [
+            t for i, b in enumerate(self.bodies) for t in body_tracks(i, b, self.pose_rule)
+        ]
+        # Discs only: one track per vehicle at its pose, and the separation says it all.
+        self.rectangles = any(b.rectangle for b in self.bodies) or bool(
+            self.traffic is not None and self.traffic.rectangles
+        )
+        self._required = (
+            required_matrix(self.tracks, self.tracks, self.separation, self.clearance)
+            if self.rectangles
+            else self.separation
+        )
 
     def initial(self) -> FloatArray:
         return np.concatenate([e.initial() for e in self.encodings])
@@ -359,11 +424,7 @@ class FleetCost:
             violation += np.where(np.isfinite(prof.duration), 0.0, INFEASIBLE)
             violation += 10.0 * np.clip(MIN_REGULARITY - grid.regularity, 0.0, None)
             if not self.obstacles.empty:
-                # The search polyline cuts curves by up to K ds^2 / 8 between its nodes, the
-                # final samples do not: each segment's bulge, and the margin everywhere.
-                grow = spec.radius + self.settings.margin
-                clr = self.obstacles.clearance(grid.points, grow, cps[k], bulge=grid.sagitta)
-                violation += clr.violation
+                violation += self._obstacle_violation(k, track, cps[k])
         finite = np.where(np.isfinite(finish), finish, np.nan)
         makespan = finish.max(axis=1)
         horizon = float(np.nanmax(finite)) if np.any(np.isfinite(finite)) else 0.0
@@ -388,6 +449,24 @@ class FleetCost:
     def __call__(self, x: FloatArray) -> FloatArray:
         return self.evaluate(x).cost
 
+    def _obstacle_violation(self, k: int, track: Track, cps: FloatArray) -> FloatArray:
+        """Free vehicle k's obstacle and workspace violation ``(P,)``, disc by disc of its body.
+
+        The search polyline cuts curves by up to K ds^2 / 8 between its nodes, the final samples
+        do not: each segment's bulge, and the margin everywhere. A covering disc off the pose
+        strays further (:func:`fleetplan.search.bodies.cover_nodes`), and its path leaves the
+        pieces' control hulls, so it is measured against every obstacle.
+        """
+        body, grid = self.bodies[k], track.grid
+        grow = body.radius + self.settings.margin
+        if not body.rectangle:
+            return self.obstacles.clearance(grid.points, grow, cps, bulge=grid.sagitta).violation
+        total = np.zeros(grid.points.shape[0])
+        for offset in body.offsets:
+            pts, bulge = cover_nodes(grid, self.encodings[k].directions, offset)
+            total += self.obstacles.clearance(pts, grow, None, bulge=bulge).violation
+        return total
+
     def _separation(
         self, parts: list[Track], horizon: float, p: int
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -407,25 +486,62 @@ class FleetCost:
         ]
         pos = [p_ for p_, _ in tracks]  # F x (P, K, 2)
         sample_dev = [e for _, e in tracks]  # F x (P, K)
+        owners = list(range(f))
+        if self.rectangles:
+            pos, sample_dev = self._disc_samples(parts, pos, sample_dev, times)
+            owners = [t.owner for t in self.tracks]
+        chords = [float(self._a_bound[i] * dt * dt / 8.0) for i in owners]
         if f >= 2:
-            dev = [self._interval_deviation(i, sample_dev[i], dt) for i in range(f)]
-            for i in range(f):
-                for j in range(i + 1, f):
-                    dmin = interval_min_distance(pos[i] - pos[j]) - dev[i] - dev[j]  # (P, K-1)
-                    gap = dmin - self.separation[i, j]
-                    self._accumulate(
-                        gap, dmin, dt, self.settings.margin, closest, min_dist, violation
-                    )
+            self._free_pairs(pos, sample_dev, chords, owners, (closest, min_dist, violation))
         if self.traffic is not None:
-            self._against_traffic(pos, sample_dev, k, dt, closest, min_dist, violation)
+            self._against_traffic(pos, sample_dev, chords, k, dt, closest, min_dist, violation)
         return closest, min_dist, violation
 
-    def _interval_deviation(self, i: int, sample_dev: FloatArray, dt: float) -> FloatArray:
-        """Free vehicle ``i``'s deviation bound per particle and sample interval ``(P, K-1)``:
-        the chord deviation between time samples, a dt^2 / 8, and the polyline's deviation from
-        the curve at either end sample (``sample_dev`` ``(P, K)``)."""
-        e = sample_dev
-        return self._a_bound[i] * dt * dt / 8.0 + np.maximum(e[:, :-1], e[:, 1:])
+    def _free_pairs(
+        self,
+        pos: list[FloatArray],
+        sample_dev: list[FloatArray],
+        chords: list[float],
+        owners: list[int],
+        out: tuple[FloatArray, FloatArray, FloatArray],
+    ) -> None:
+        """Every pair of the free vehicles' tracks ``pos`` ``(P, K, 2)`` of different owners."""
+        dt = self.settings.dt_check
+        # The chord deviation between time samples, a dt^2 / 8, and the polyline's deviation
+        # from the curve at either end sample.
+        dev = [c + np.maximum(e[:, :-1], e[:, 1:]) for c, e in zip(chords, sample_dev)]
+        n = len(pos)
+        for a in range(n):
+            for b in range(a + 1, n):
+                need = self._required[a, b]
+                if owners[a] == owners[b] or not np.isfinite(need):
+                    continue
+                dmin = interval_min_distance(pos[a] - pos[b]) - dev[a] - dev[b]  # (P, K-1)
+                self._accumulate(dmin - need, dmin, dt, self.settings.margin, *out)
+
+    def _disc_samples(
+        self,
+        parts: list[Track],
+        pos: list[FloatArray],
+        sample_dev: list[FloatArray],
+        times: FloatArray,
+    ) -> tuple[list[FloatArray], list[FloatArray]]:
+        """The samples of every track of :attr:`tracks`: centres ``(P, K, 2)`` and bounds."""
+        headings: dict[int, tuple[FloatArray, FloatArray]] = {}
+        out_pos, out_dev = [], []
+        for t in self.tracks:
+            i = t.owner
+            if t.offset == 0.0:
+                out_pos.append(pos[i])
+                out_dev.append(sample_dev[i])
+                continue
+            if i not in headings:
+                tr, dirs = parts[i], self.encodings[i].directions
+                headings[i] = sample_headings(tr.profile, tr.grid, dirs, times, tr.delay, tr.scale)
+            c, d = cover_positions(pos[i], sample_dev[i], *headings[i], t.offset)
+            out_pos.append(c)
+            out_dev.append(d)
+        return out_pos, out_dev
 
     @staticmethod
     def _accumulate(
@@ -446,16 +562,17 @@ class FleetCost:
         self,
         pos: list[FloatArray],
         sample_dev: list[FloatArray],
+        chords: list[float],
         k: int,
         dt: float,
         closest: FloatArray,
         min_dist: FloatArray,
         violation: FloatArray,
     ) -> None:
-        """Free vehicles against planned ones, with a broad phase over time windows.
+        """Free vehicles' tracks ``pos`` against planned ones, with a broad phase over windows.
 
         Each window of ``settings.window`` intervals gets a bounding box per trajectory; exact
-        interval distances are computed only for (particle, planned vehicle, window) triples whose
+        interval distances are computed only for (particle, planned track, window) triples whose
         boxes come within the required separation.
         """
         assert self.traffic is not None
@@ -464,15 +581,14 @@ class FleetCost:
         need = n_win * w + 1
         windows = self._traffic_windows(need, n_win, dt)
         t_dev_max = np.ascontiguousarray(windows.running[:, need - 2])
-        until = np.asarray(self.traffic.until, dtype=float)
-        for i, cand in enumerate(pos):
+        for a, cand in enumerate(pos):
             traffic_intervals(
                 cand,
-                sample_dev[i],
-                float(self._a_bound[i] * dt * dt / 8.0),
+                sample_dev[a],
+                chords[a],
                 windows,
-                until,
-                np.ascontiguousarray(self.traffic.separation[i], dtype=float),
+                windows.until,
+                np.ascontiguousarray(windows.required[a], dtype=float),
                 t_dev_max,
                 SimpleNamespace(margin=self.settings.margin, w=w, n_win=n_win, dt=dt),
                 (closest, min_dist, violation),
@@ -484,7 +600,8 @@ class FleetCost:
         The planned vehicles do not move between swarm iterations: these are computed once, for
         a horizon rounded up (the swarm's horizon changes with every batch), and each batch uses
         their first ``need`` samples. Past its last sample a planned vehicle holds still, so a
-        window's box does not depend on how far the padding goes.
+        window's box does not depend on how far the padding goes. With rectangles, each planned
+        vehicle becomes the tracks of its body (:mod:`fleetplan.search.bodies`).
         """
         assert self.traffic is not None
         cached = self._traffic_cache
@@ -492,17 +609,47 @@ class FleetCost:
             return cached
         w = self.settings.window
         cap = int(np.ceil(n_win / TRAFFIC_BLOCK)) * TRAFFIC_BLOCK * w + 1
-        traffic = self.traffic.padded(cap)  # (G, cap, 2)
-        e = self.traffic.padded_deviation(cap)  # (G, cap)
-        t_dev = self.traffic.a_bound[:, None] * dt * dt / 8.0 + np.maximum(e[:, :-1], e[:, 1:])
+        traffic, e, owners, required = self._traffic_tracks(cap)
+        a_bound = np.asarray(self.traffic.a_bound, dtype=float)[owners]
+        t_dev = a_bound[:, None] * dt * dt / 8.0 + np.maximum(e[:, :-1], e[:, 1:])
         n_cap = (cap - 1) // w
+        until = np.asarray(self.traffic.until, dtype=float)[owners]
         # Windows that start at or after a vehicle's ``until`` have nothing to check.
-        present = (np.arange(n_cap) * w)[None, :] < np.asarray(self.traffic.until)[:, None]
+        present = (np.arange(n_cap) * w)[None, :] < until[:, None]
         # Running maximum of the deviation bound: the largest over any first ``need``.
         running = np.maximum.accumulate(t_dev, axis=1)
-        cached = _TrafficWindows(traffic, t_dev, running, _window_boxes(traffic, w, n_cap), present)
+        boxes = _window_boxes(traffic, w, n_cap)
+        cached = _TrafficWindows(traffic, t_dev, running, boxes, present, until, required)
         self._traffic_cache = cached
         return cached
+
+    def _traffic_tracks(self, cap: int) -> tuple[FloatArray, FloatArray, IntArray, FloatArray]:
+        """The planned vehicles' tracks on ``cap`` samples: centres ``(T, cap, 2)``, sample
+        bounds ``(T, cap)``, owners ``(T,)`` and the distances required ``(F', T)`` of the
+        free vehicles' tracks."""
+        traffic = self.traffic
+        assert traffic is not None
+        positions, e = traffic.padded(cap), traffic.padded_deviation(cap)
+        g = positions.shape[0]
+        if not self.rectangles:
+            return positions, e, np.arange(g), np.asarray(traffic.separation, dtype=float)
+        bodies = traffic.bodies or tuple(Body.disc(0.0) for _ in range(g))
+        tracks = [t for j, b in enumerate(bodies) for t in body_tracks(j, b, self.pose_rule)]
+        units, err = traffic.padded_units(cap) if traffic.units is not None else (None, None)
+        pos, dev = [], []
+        for t in tracks:
+            if t.offset == 0.0 or units is None or err is None:
+                pos.append(positions[t.owner])
+                dev.append(e[t.owner])
+                continue
+            c, d = cover_positions(
+                positions[t.owner], e[t.owner], units[t.owner], err[t.owner], t.offset
+            )
+            pos.append(c)
+            dev.append(d)
+        owners = np.array([t.owner for t in tracks], dtype=np.intp)
+        required = required_matrix(self.tracks, tracks, traffic.separation, self.clearance)
+        return np.stack(pos), np.stack(dev), owners, required
 
 
 def _traffic_intervals_compiled(

@@ -144,8 +144,9 @@ def relaxations(
     if "separation" in kinds:
         lowered = round_down(plan.closest_approach)
         required = float(scenario.separation_matrix().max(initial=0.0))
-        if 0.0 < lowered < required:
-            relaxed = scenario.model_copy(update={"min_separation": lowered})
+        relaxed = scenario.model_copy(update={"min_separation": lowered})
+        # Two discs keep their radii (plus min_clearance) apart whatever min_separation says.
+        if 0.0 < lowered < required and relaxed.separation_matrix().max(initial=0.0) < required:
             out.append((f"with min_separation {lowered:g}", relaxed))
     if scenario.workspace is not None and kinds & {"workspace", "separation"}:
         out.append(("without the workspace", scenario.model_copy(update={"workspace": None})))

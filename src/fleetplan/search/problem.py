@@ -20,8 +20,9 @@ from fleetplan.geometry.obstacles import ObstacleField
 from fleetplan.model.config import PlannerConfig
 from fleetplan.model.limits import Limits
 from fleetplan.model.obstacles import Circle, Polygon
-from fleetplan.model.vehicle import Vehicle
+from fleetplan.model.vehicle import Footprint, Vehicle
 from fleetplan.routing.via import initial_encodings
+from fleetplan.search.bodies import Body
 from fleetplan.search.cost import CostSettings, VehicleSpec
 from fleetplan.search.swarm import SwarmSettings
 
@@ -34,7 +35,15 @@ CHORD_DEVIATION = 2.0e-3  # m, see search_step
 class Problem:
     """One planning problem of ``V`` vehicles (see the module docstring).
 
-    ``separation`` ``(V, V)`` least centre distances (m, zero diagonal, read-only);
+    ``separation`` ``(V, V)`` least pose distances (m, zero diagonal, read-only; for two disc
+    vehicles it holds their bodies apart too); ``footprints`` one per vehicle (None: a disc),
+    ``bodies`` their discs as the search checks them (:mod:`fleetplan.search.bodies`) and
+    ``min_clearance`` (m) the least distance between two bodies; ``pose_rule``: whether a pose
+    distance is asked of rectangles as well (``min_separation``); ``contact`` ``(V, V)`` (m):
+    the pose distance beyond which two vehicles cannot touch, whatever their headings (the
+    separation for two discs), for the heuristics that ask who is in whose way. ``vehicles``
+    are the scenario's as the routes see them: a rectangle as a disc about its pose
+    (:func:`route_radius`; the cost's :class:`VehicleSpec` keeps 0 and the footprint);
     ``starts`` / ``goals`` ``(V, 3)`` body poses (m, m, rad); ``encodings`` the initial routes;
     ``timing``: whether departure delays and speed scales are searched.
     """
@@ -51,6 +60,11 @@ class Problem:
     cost: CostSettings
     swarm: SwarmSettings
     timing: bool
+    footprints: tuple[Footprint | None, ...] = ()
+    bodies: tuple[Body, ...] = ()
+    min_clearance: float = 0.0
+    pose_rule: bool = False
+    contact: FloatArray | None = None
 
     @classmethod
     def from_model(
@@ -62,20 +76,31 @@ class Problem:
         workspace: tuple[float, float, float, float] | None,
         separation: FloatArray,
         config: PlannerConfig,
+        bodies: BodySetup | None = None,
     ) -> Problem:
-        """Compile the problem: ``limits`` one per vehicle, ``separation`` ``(V, V)`` (m)."""
+        """Compile the problem: ``limits`` one per vehicle, ``separation`` ``(V, V)`` (m),
+        ``bodies`` the footprints and body rules (default: every vehicle its disc)."""
+        setup = bodies or BodySetup((None,) * len(vehicles))
         field = ObstacleField.from_model(obstacles, workspace)
-        specs = tuple(VehicleSpec.from_model(v, lim) for v, lim in zip(vehicles, limits))
-        sep = np.array(separation, dtype=float)
-        sep.setflags(write=False)
+        specs = tuple(
+            VehicleSpec.from_model(v, lim, fp)
+            for v, lim, fp in zip(vehicles, limits, setup.footprints)
+        )
+        sep = _frozen(separation)
+        search_bodies = tuple(body_of(v, fp) for v, fp in zip(vehicles, setup.footprints))
+        contact = _frozen(contact_matrix(sep, search_bodies, setup.min_clearance))
+        routed = [
+            v if fp is None else v.model_copy(update={"radius": route_radius(v, fp, field)})
+            for v, fp in zip(vehicles, setup.footprints)
+        ]
         # A turn on the spot needs room: the radius of a full-speed turn, v_max^2 / a_r_max.
         encodings = tuple(
             e.with_scale(s.v_max**2 / s.a_r_max)
-            for e, s in zip(initial_encodings(vehicles, sep, field), specs)
+            for e, s in zip(initial_encodings(routed, contact, field), specs)
         )
         return cls(
             name=name,
-            vehicles=tuple(vehicles),
+            vehicles=tuple(routed),
             limits=tuple(limits),
             specs=specs,
             obstacles=field,
@@ -93,6 +118,11 @@ class Problem:
                 config.velocity_clamp,
             ),
             timing=config.timing != "off",
+            footprints=tuple(setup.footprints),
+            bodies=search_bodies,
+            min_clearance=float(setup.min_clearance),
+            pose_rule=setup.pose_rule,
+            contact=contact,
         )
 
     @property
@@ -103,6 +133,57 @@ class Problem:
     @property
     def ids(self) -> tuple[str, ...]:
         return tuple(s.id for s in self.specs)
+
+
+@dataclass(frozen=True)
+class BodySetup:
+    """The scenario's bodies: one footprint per vehicle (None: a disc), ``min_clearance`` (m)
+    and whether ``min_separation`` asks a pose distance of rectangles too."""
+
+    footprints: tuple[Footprint | None, ...]
+    min_clearance: float = 0.0
+    pose_rule: bool = False
+
+
+def body_of(vehicle: Vehicle, footprint: Footprint | None) -> Body:
+    """The search's body of ``vehicle``: its disc, or the discs covering its ``footprint``."""
+    if footprint is None:
+        return Body.disc(vehicle.radius)
+    offsets, radius = footprint.covering()
+    return Body.cover(offsets, radius, footprint.reach)
+
+
+def route_radius(vehicle: Vehicle, footprint: Footprint, field: ObstacleField) -> float:
+    """The disc about the pose (m) that the routes keep clear for a rectangle body.
+
+    The routes sample poses without headings, so the disc that clears the body at any heading
+    is its reach; where that disc does not fit at the start or the goal (CL-CBS's cars start
+    with a corner on the map edge), the half width. The search's covering discs then fit the
+    whole body, and the final check judges the rectangle.
+    """
+    ends = np.array([vehicle.start[:2], vehicle.goal[:2]], dtype=float)[None]
+    if field.empty or float(field.clearance(ends, footprint.reach).worst[0]) >= 0.0:
+        return float(footprint.reach)
+    return 0.5 * float(footprint.width)
+
+
+def contact_matrix(separation: FloatArray, bodies: Sequence[Body], clearance: float) -> FloatArray:
+    """Pose distance ``(V, V)`` (m) beyond which two bodies cannot come within ``clearance``:
+    the separation, or for a pair with a rectangle the sum of reaches plus the clearance."""
+    reach = np.array([b.reach for b in bodies], dtype=float)
+    rect = np.array([b.rectangle for b in bodies], dtype=bool)
+    out = np.asarray(separation, dtype=float).copy()
+    either = rect[:, None] | rect[None, :]
+    body = reach[:, None] + reach[None, :] + clearance
+    out[either] = np.maximum(out, body)[either]
+    np.fill_diagonal(out, 0.0)
+    return out
+
+
+def _frozen(a: FloatArray) -> FloatArray:
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out
 
 
 def _poses(poses: Sequence[tuple[float, float, float]]) -> FloatArray:

@@ -21,8 +21,19 @@ FILES = {
     "shelf-aisle": "examples/scenarios/shelf-aisle.yaml",
     "mixed-yard": "examples/scenarios/mixed-yard.yaml",
     "ellipse-yard": "examples/scenarios/ellipse-yard.yaml",
-    "clcbs-empty-5-ex0": "tests/fixtures/clcbs/map_50by50_obst0_agents5_ex0.yaml",
-    "clcbs-obstacle-5-ex0": "tests/fixtures/clcbs/map_50by50_obst25_agents5_ex0.yaml",
+}
+#: CL-CBS instances as discs of 1.8 m (the conversion before footprints), and on CL-CBS's car.
+CLCBS = {
+    "clcbs-empty-5-ex0": (
+        "tests/fixtures/clcbs/map_50by50_obst0_agents5_ex0.yaml",
+        {"radius": 1.8},
+    ),
+    "clcbs-obstacle-5-ex0": (
+        "tests/fixtures/clcbs/map_50by50_obst25_agents5_ex0.yaml",
+        {"radius": 1.8},
+    ),
+    "clcbs-car-empty-5-ex0": ("tests/fixtures/clcbs/map_50by50_obst0_agents5_ex0.yaml", {}),
+    "clcbs-car-obstacle-5-ex0": ("tests/fixtures/clcbs/map_50by50_obst25_agents5_ex0.yaml", {}),
 }
 GENERATED = {"swap-8": ("swap", 8), "crossing-10": ("crossing", 10)}
 
@@ -30,6 +41,8 @@ GENERATED = {"swap-8": ("swap", 8), "crossing-10": ("crossing", 10)}
 def scenes() -> dict[str, fleetplan.Scenario]:
     """Every golden scene by name, loaded."""
     out = {k: fleetplan.Scenario.from_file(ROOT / p) for k, p in FILES.items()}
+    for name, (path, options) in CLCBS.items():
+        out[name] = fleetplan.Scenario.from_file(ROOT / path, **options)
     for name, (kind, n) in GENERATED.items():
         out[name] = fleetplan.Scenario.from_dict(gen.generate(kind, n))
     return out

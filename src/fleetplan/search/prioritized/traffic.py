@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 
 import numpy as np
@@ -9,6 +10,7 @@ from numpy.typing import NDArray
 
 from fleetplan.geometry.encoding import VehicleEncoding
 from fleetplan.motion.profile import sample_grid_track
+from fleetplan.search.bodies import sample_headings
 from fleetplan.search.context import SearchContext
 from fleetplan.search.cost import Traffic
 
@@ -26,6 +28,21 @@ def trajectory(
     return pos[0], dev[0]
 
 
+def headings(
+    ctx: SearchContext, i: int, encoding: VehicleEncoding, x: FloatArray, times: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Vehicle i's body heading units ``(K, 2)`` at ``times`` and their angle bounds ``(K,)``
+    (see :func:`fleetplan.search.bodies.sample_headings`)."""
+    t = ctx.track(i, encoding, x)
+    unit, err = sample_headings(t.profile, t.grid, encoding.directions, times, t.delay, t.scale)
+    return unit[0], err[0]
+
+
+def _parked_heading(ctx: SearchContext, j: int, k: int) -> tuple[FloatArray, FloatArray]:
+    h = float(ctx.problem.starts[j, 2])
+    return np.broadcast_to([np.cos(h), np.sin(h)], (k, 2)).copy(), np.zeros(k)
+
+
 def horizon_of(
     ctx: SearchContext, encodings: Sequence[VehicleEncoding], planned: Mapping[int, FloatArray]
 ) -> float:
@@ -41,7 +58,7 @@ def parked_time(ctx: SearchContext, j: int) -> float:
     (its own turn will avoid the others).
     """
     spec = ctx.problem.specs[j]
-    reach = 2.0 * float(ctx.problem.separation[j].max(initial=0.0)) + 2.0 * spec.radius
+    reach = 2.0 * float(contact(ctx)[j].max(initial=0.0)) + 2.0 * spec.radius
     return float(np.sqrt(2.0 * reach / spec.a_t_max))
 
 
@@ -82,7 +99,23 @@ def traffic_for(
         until.append(float(np.searchsorted(times, t_park[j], side="right")))
     a_bound = np.array([ctx.problem.specs[j].a_bound for j in fixed] + [0.0] * len(parked))
     sep = ctx.problem.separation[np.ix_(list(free), others)]
-    return Traffic(np.stack(pos), a_bound, sep, dt, np.stack(deviation), np.asarray(until))
+    traffic = Traffic(np.stack(pos), a_bound, sep, dt, np.stack(deviation), np.asarray(until))
+    if not ctx.problem.bodies:
+        return traffic
+    bodies = tuple(ctx.problem.bodies[j] for j in others)
+    if not any(b.rectangle for b in bodies):
+        return dataclasses.replace(traffic, bodies=bodies)
+    turned = [headings(ctx, j, encodings[j], x, times) for j, x in fixed.items()]
+    turned += [_parked_heading(ctx, j, times.size) for j in parked]
+    units = np.stack([u for u, _ in turned])
+    err = np.stack([e for _, e in turned])
+    return dataclasses.replace(traffic, bodies=bodies, units=units, unit_err=err)
+
+
+def contact(ctx: SearchContext) -> FloatArray:
+    """The problem's contact distances ``(V, V)`` (m; see :class:`~fleetplan.search.problem.Problem`)."""
+    c = ctx.problem.contact
+    return ctx.problem.separation if c is None else c
 
 
 def blockers(
@@ -103,7 +136,8 @@ def blockers(
     dist = np.linalg.norm(traffic.padded(k) - pos[None], axis=2)  # (G, K)
     dist -= traffic.padded_deviation(k) + dev[None]
     dist[np.arange(k)[None, :] >= np.asarray(traffic.until)[:, None]] = np.inf
-    gap = dist.min(axis=1) - traffic.separation[0] - ctx.cost.margin
+    need = contact(ctx)[i, list(others)] if len(others) else traffic.separation[0]
+    gap = dist.min(axis=1) - need - ctx.cost.margin
     return [others[g] for g in np.flatnonzero(gap < 0.0)]
 
 
@@ -120,7 +154,7 @@ def goals_on_path(
     out = []
     for j in others:
         goal = np.asarray(ctx.problem.goals[j, :2], dtype=float)
-        reach = ctx.problem.separation[i, j] + ctx.cost.margin
+        reach = contact(ctx)[i, j] + ctx.cost.margin
         if float(np.min(np.linalg.norm(pts - goal, axis=1))) < reach:
             out.append(j)
     return out
@@ -140,7 +174,7 @@ def path_neighbours(
             continue
         pj = ctx.track(j, encodings[j], x).grid.points[0]
         d = np.linalg.norm(pi[:, None, :] - pj[None, :, :], axis=-1).min()
-        if d < ctx.problem.separation[i, j] + 1e-9:
+        if d < contact(ctx)[i, j] + 1e-9:
             out.append(j)
     return out
 
