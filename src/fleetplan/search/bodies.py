@@ -49,6 +49,7 @@ __all__ = [
     "grid_headings",
     "required_matrix",
     "sample_headings",
+    "step_turn",
     "turn_deviation",
 ]
 
@@ -183,9 +184,7 @@ def cover_nodes(
     if offset == 0.0:
         return np.asarray(grid.points, dtype=float), sagitta
     centres = np.asarray(grid.points, dtype=float) + offset * nodes
-    cos = np.clip(np.einsum("...i,...i->...", nodes[..., :-1, :], nodes[..., 1:, :]), -1.0, 1.0)
-    dth = np.arccos(cos)
-    extra = np.maximum(err[..., :-1], err[..., 1:]) + dth + dth * dth / 8.0
+    extra = np.maximum(err[..., :-1], err[..., 1:]) + step_turn(nodes)
     return centres, sagitta + abs(offset) * extra
 
 
@@ -212,12 +211,17 @@ def sample_headings(
     return unit, np.minimum(bound[..., 0], np.pi)
 
 
-def turn_deviation(unit: FloatArray) -> FloatArray:
-    """Per sample ``(R, K)``: the larger of the two adjacent intervals' ``|dth| + dth^2 / 8``
-    (rad-based factor of a disc's extra chord deviation per metre of offset)."""
+def step_turn(unit: FloatArray) -> FloatArray:
+    """Per interval between consecutive units ``(..., K, 2)``: ``|dth| + dth^2 / 8`` ``(..., K-1)``,
+    a disc's extra chord deviation per metre of offset (the arc's sagitta plus the timing)."""
     cos = np.clip(np.einsum("...i,...i->...", unit[..., :-1, :], unit[..., 1:, :]), -1.0, 1.0)
     dth = np.arccos(cos)
-    step = dth + dth * dth / 8.0
+    return dth + dth * dth / 8.0
+
+
+def turn_deviation(unit: FloatArray) -> FloatArray:
+    """Per sample ``(R, K)``: the larger of its two adjacent intervals' :func:`step_turn`."""
+    step = step_turn(unit)
     padded = np.pad(step, [(0, 0)] * (step.ndim - 1) + [(1, 1)])
     return np.maximum(padded[..., :-1], padded[..., 1:])
 

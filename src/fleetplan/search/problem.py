@@ -126,6 +126,11 @@ class Problem:
         )
 
     @property
+    def contacts(self) -> FloatArray:
+        """``contact`` ``(V, V)`` (m), the separation where the problem was built without it."""
+        return self.separation if self.contact is None else self.contact
+
+    @property
     def size(self) -> int:
         """Number of vehicles V."""
         return len(self.vehicles)

@@ -246,8 +246,7 @@ def reroute_around_parked(
     base = problem.obstacles
     others = list(fixed) + list(parked)
     centers = [problem.goals[j, :2] for j in fixed] + [problem.starts[j, :2] for j in parked]
-    near = problem.separation if problem.contact is None else problem.contact
-    radii = [max(near[i, j] - problem.vehicles[i].radius, 1e-3) for j in others]
+    radii = [max(problem.contacts[i, j] - problem.vehicles[i].radius, 1e-3) for j in others]
     extended = replace(
         base,
         centers=np.vstack([base.centers, np.asarray(centers, dtype=float).reshape(-1, 2)]),

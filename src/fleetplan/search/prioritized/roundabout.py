@@ -60,8 +60,7 @@ def roundabout(ctx: SearchContext, start: Candidate) -> Roundabout | None:
     ring = head_on_ring(start)
     if len(ring) < 2:
         return None
-    near = ctx.problem.separation if ctx.problem.contact is None else ctx.problem.contact
-    sep = float(near.max(initial=0.0))
+    sep = float(ctx.problem.contacts.max(initial=0.0))
     offsets = sep * np.array(OFFSETS)
     fc = ctx.fleet_cost(start.encodings, list(range(n)))
     # Each offset twice: with the shapes found alone, and with every piece's (d1, d2) at a third

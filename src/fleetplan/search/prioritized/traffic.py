@@ -58,7 +58,7 @@ def parked_time(ctx: SearchContext, j: int) -> float:
     (its own turn will avoid the others).
     """
     spec = ctx.problem.specs[j]
-    reach = 2.0 * float(contact(ctx)[j].max(initial=0.0)) + 2.0 * spec.radius
+    reach = 2.0 * float(ctx.problem.contacts[j].max(initial=0.0)) + 2.0 * spec.radius
     return float(np.sqrt(2.0 * reach / spec.a_t_max))
 
 
@@ -112,12 +112,6 @@ def traffic_for(
     return dataclasses.replace(traffic, bodies=bodies, units=units, unit_err=err)
 
 
-def contact(ctx: SearchContext) -> FloatArray:
-    """The problem's contact distances ``(V, V)`` (m; see :class:`~fleetplan.search.problem.Problem`)."""
-    c = ctx.problem.contact
-    return ctx.problem.separation if c is None else c
-
-
 def blockers(
     ctx: SearchContext,
     i: int,
@@ -136,7 +130,7 @@ def blockers(
     dist = np.linalg.norm(traffic.padded(k) - pos[None], axis=2)  # (G, K)
     dist -= traffic.padded_deviation(k) + dev[None]
     dist[np.arange(k)[None, :] >= np.asarray(traffic.until)[:, None]] = np.inf
-    need = contact(ctx)[i, list(others)] if len(others) else traffic.separation[0]
+    need = ctx.problem.contacts[i, list(others)] if len(others) else traffic.separation[0]
     gap = dist.min(axis=1) - need - ctx.cost.margin
     return [others[g] for g in np.flatnonzero(gap < 0.0)]
 
@@ -154,7 +148,7 @@ def goals_on_path(
     out = []
     for j in others:
         goal = np.asarray(ctx.problem.goals[j, :2], dtype=float)
-        reach = contact(ctx)[i, j] + ctx.cost.margin
+        reach = ctx.problem.contacts[i, j] + ctx.cost.margin
         if float(np.min(np.linalg.norm(pts - goal, axis=1))) < reach:
             out.append(j)
     return out
@@ -174,7 +168,7 @@ def path_neighbours(
             continue
         pj = ctx.track(j, encodings[j], x).grid.points[0]
         d = np.linalg.norm(pi[:, None, :] - pj[None, :, :], axis=-1).min()
-        if d < contact(ctx)[i, j] + 1e-9:
+        if d < ctx.problem.contacts[i, j] + 1e-9:
             out.append(j)
     return out
 
